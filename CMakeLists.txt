@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(pkc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(PKC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PKC_BUILD_BENCHMARKS "Build Google Benchmark micro-benchmarks and the benchmark tools" ON)
+option(PKC_BUILD_TOOLS "Build host tools (demo, replay, benchmark tool)" ON)
+option(PKC_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# Warnings every target of the project compiles with.
+add_library(pkc_warnings INTERFACE)
+target_compile_options(pkc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+
+# Sources of the core (control/, optim/, the executive in firmware/) that explicitly
+# instantiate its templates; they are compiled a second time under the core's rules.
+define_property(GLOBAL PROPERTY PKC_CORE_SOURCES
+  BRIEF_DOCS "core translation units" FULL_DOCS "compiled by pkc_core_strict and the Cortex-M7 check")
+
+add_subdirectory(optim)
+add_subdirectory(control)
+add_subdirectory(hal)
+add_subdirectory(firmware)
+
+# The core under its own rules: no exceptions, no RTTI, warnings are errors.
+get_property(pkc_core_sources GLOBAL PROPERTY PKC_CORE_SOURCES)
+add_library(pkc_core_strict STATIC ${pkc_core_sources})
+target_link_libraries(pkc_core_strict PRIVATE pkc_control pkc_optim)
+target_compile_options(pkc_core_strict PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Werror)
+
+if(PKC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(PKC_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -1,0 +1,115 @@
+#pragma once
+// Jacobian pseudo-inverse J# = J^T (J J^T + lambda^2 I)^-1, nullspace projector N = I - J# J and
+// their analytic derivatives (seed eqs. 10b, 10c), plus the manipulability m = sqrt(det(J J^T)).
+//
+// Damping (singularity-robust inverse, Nakamura & Hanafusa 1986): lambda^2 = lambda_max^2
+// (1 - (m / m_threshold)^2) while m < m_threshold, else 0. With m_threshold = 0 (the default)
+// J# is the exact Moore–Penrose inverse, as in the seed. While damping is active J# J != I, so
+// the task is tracked only approximately and N is not an exact projector: that is the price of
+// bounded joint speeds at a singularity. The derivatives include the dependence of lambda^2 on q.
+
+#include "control/per_joint.hpp"
+#include "optim/linalg/cholesky.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+
+namespace pkc {
+
+struct PseudoInverseSettings {
+  double manipulability_threshold = 0.0;  // m below which damping starts; 0 = never damp
+  double max_damping_sq = 1e-4;           // lambda_max^2 reached at m = 0
+};
+
+enum class PseudoInverseStatus { ok, damped, singular };
+
+template <int N, int M>
+struct PseudoInverse {
+  Eigen::Matrix<double, N, M> J_pinv;
+  Eigen::Matrix<double, N, N> nullspace;        // N = I - J# J
+  Eigen::Matrix<double, M, M> gram_factor;       // Cholesky factor of J J^T + lambda^2 I
+  Eigen::Matrix<double, M, N> gram_inv_J;        // (J J^T)^-1 J, undamped; gives dm/dq
+  double manipulability = 0.0;
+  double damping_sq = 0.0;
+  PseudoInverseStatus status = PseudoInverseStatus::singular;
+};
+
+template <int N, int M>
+PseudoInverseStatus compute_pseudo_inverse(const Eigen::Matrix<double, M, N>& J, const PseudoInverseSettings& settings,
+                                           PseudoInverse<N, M>& out)
+{
+  Eigen::Matrix<double, M, M> gram;
+  gram.noalias() = J * J.transpose();
+  Eigen::Matrix<double, M, M> factor = gram;
+  if (linalg::cholesky_factor(factor)) {
+    out.manipulability = std::sqrt(linalg::cholesky_determinant(factor));
+    out.gram_inv_J = J;
+    linalg::cholesky_solve_in_place(factor, out.gram_inv_J);
+  } else {
+    out.manipulability = 0.0;
+    out.gram_inv_J.setZero();
+  }
+  const double m_ratio =
+      settings.manipulability_threshold > 0.0 ? out.manipulability / settings.manipulability_threshold : 1.0;
+  out.damping_sq = m_ratio < 1.0 ? settings.max_damping_sq * (1.0 - m_ratio * m_ratio) : 0.0;
+
+  out.gram_factor = gram;
+  out.gram_factor.diagonal().array() += out.damping_sq;
+  if (!linalg::cholesky_factor(out.gram_factor)) {
+    out.status = PseudoInverseStatus::singular;
+    return out.status;
+  }
+  Eigen::Matrix<double, M, N> X = J;
+  linalg::cholesky_solve_in_place(out.gram_factor, X);
+  out.J_pinv = X.transpose();
+  out.nullspace.setIdentity();
+  out.nullspace.noalias() -= out.J_pinv * J;
+  out.status = out.damping_sq > 0.0 ? PseudoInverseStatus::damped : PseudoInverseStatus::ok;
+  return out.status;
+}
+
+// dm/dq_i = m trace((J J^T)^-1 dJ_i J^T)  (gradient of l_MM, seed eq. 28).
+template <int N, int M>
+Eigen::Matrix<double, N, 1> manipulability_gradient(const PseudoInverse<N, M>& p,
+                                                    const PerJoint<Eigen::Matrix<double, M, N>, N>& dJ)
+{
+  Eigen::Matrix<double, N, 1> g;
+  for (int i = 0; i < N; ++i) {
+    g(i) = p.manipulability * p.gram_inv_J.cwiseProduct(dJ[i]).sum();
+  }
+  return g;
+}
+
+// Seed eq. (10b), generalised to the damped gram matrix A = J J^T + lambda^2(q) I:
+// dJ#/dq_i = dJ_i^T A^-1 - J# (dJ_i J^T + J dJ_i^T + dlambda^2/dq_i I) A^-1; and eq. (10c).
+template <int N, int M>
+void pseudo_inverse_derivatives(const Eigen::Matrix<double, M, N>& J, const PerJoint<Eigen::Matrix<double, M, N>, N>& dJ,
+                                const PseudoInverseSettings& settings, const PseudoInverse<N, M>& p,
+                                PerJoint<Eigen::Matrix<double, N, M>, N>& dJ_pinv,
+                                PerJoint<Eigen::Matrix<double, N, N>, N>& dN)
+{
+  double d_damping_factor = 0.0;  // dlambda^2/dq_i = d_damping_factor * dm/dq_i
+  if (p.damping_sq > 0.0) {
+    const double m0 = settings.manipulability_threshold;
+    d_damping_factor = -2.0 * settings.max_damping_sq * p.manipulability / (m0 * m0);
+  }
+  for (int i = 0; i < N; ++i) {
+    Eigen::Matrix<double, M, M> dA;
+    dA.noalias() = dJ[i] * J.transpose();
+    dA += dA.transpose().eval();
+    if (d_damping_factor != 0.0) {
+      const double dm = p.manipulability * p.gram_inv_J.cwiseProduct(dJ[i]).sum();
+      dA.diagonal().array() += d_damping_factor * dm;
+    }
+    // B = dJ_i^T - J# dA, then dJ#_i = B A^-1 (A symmetric: solve A X = B^T, take X^T).
+    Eigen::Matrix<double, M, N> Bt = dJ[i];
+    Bt.noalias() -= dA.transpose() * p.J_pinv.transpose();
+    linalg::cholesky_solve_in_place(p.gram_factor, Bt);
+    dJ_pinv[i] = Bt.transpose();
+    dN[i].noalias() = -dJ_pinv[i] * J;
+    dN[i].noalias() -= p.J_pinv * dJ[i];
+  }
+}
+
+}  // namespace pkc

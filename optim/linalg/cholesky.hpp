@@ -1,0 +1,95 @@
+#pragma once
+// Dense Cholesky factorisation A = L L^T for fixed-size symmetric positive definite matrices.
+// Written out as loops on purpose: Eigen's LLT/LDLT instantiate paths that reference malloc and
+// __cxa_guard_acquire on arm-none-eabi at -O2, which the core must not.
+
+#include <Eigen/Core>
+
+#include <cmath>
+
+namespace pkc::linalg {
+
+// Overwrites the lower triangle of A with L; the strict upper triangle is left untouched.
+// Returns false when a pivot is not positive (A not positive definite to working precision).
+template <typename Derived>
+[[nodiscard]] bool cholesky_factor(Eigen::MatrixBase<Derived>& A)
+{
+  const Eigen::Index n = A.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double pivot = A(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) {
+      pivot -= A(j, k) * A(j, k);
+    }
+    if (!(pivot > 0.0)) {
+      return false;
+    }
+    const double l_jj = std::sqrt(pivot);
+    A(j, j) = l_jj;
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double s = A(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) {
+        s -= A(i, k) * A(j, k);
+      }
+      A(i, j) = s / l_jj;
+    }
+  }
+  return true;
+}
+
+// Solves (L L^T) X = B in place of B, with L from cholesky_factor.
+template <typename DerivedL, typename DerivedB>
+void cholesky_solve_in_place(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedB>& B)
+{
+  const Eigen::Index n = L.rows();
+  for (Eigen::Index c = 0; c < B.cols(); ++c) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double s = B(i, c);
+      for (Eigen::Index k = 0; k < i; ++k) {
+        s -= L(i, k) * B(k, c);
+      }
+      B(i, c) = s / L(i, i);
+    }
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
+      double s = B(i, c);
+      for (Eigen::Index k = i + 1; k < n; ++k) {
+        s -= L(k, i) * B(k, c);
+      }
+      B(i, c) = s / L(i, i);
+    }
+  }
+}
+
+// det(A) = prod(L_ii)^2, from the factor.
+template <typename DerivedL>
+[[nodiscard]] double cholesky_determinant(const Eigen::MatrixBase<DerivedL>& L)
+{
+  double d = 1.0;
+  for (Eigen::Index i = 0; i < L.rows(); ++i) {
+    d *= L(i, i);
+  }
+  return d * d;
+}
+
+// Writes L^{-T} (upper triangular) into the leading n x n block of J, n = L.rows(), from the
+// factor of cholesky_factor: then J J^T = A^{-1}, the form the dual active-set QP works on.
+template <typename DerivedL, typename DerivedJ>
+void cholesky_inverse_transpose(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedJ>& J)
+{
+  const Eigen::Index n = L.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      J(j, i) = 0.0;
+    }
+    // Column j of L^{-1} by column-oriented forward substitution, stored as row j of J.
+    J(j, j) = 1.0 / L(j, j);
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double s = 0.0;
+      for (Eigen::Index k = j; k < i; ++k) {
+        s -= L(i, k) * J(j, k);
+      }
+      J(j, i) = s / L(i, i);
+    }
+  }
+}
+
+}  // namespace pkc::linalg
