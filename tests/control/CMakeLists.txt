@@ -2,5 +2,15 @@
 include(${CMAKE_CURRENT_SOURCE_DIR}/collision.cmake OPTIONAL)
 
 pkc_add_test(control_foundation_test
-  SOURCES robot_models_test.cpp derivatives_test.cpp
+  SOURCES robot_models_test.cpp derivatives_test.cpp differential_ik_test.cpp no_heap_test.cpp nullspace_plan_test.cpp
+  LIBS pkc_control)
+
+if(PKC_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(pkc-bench-kinematics bench_kinematics.cpp)
+  target_link_libraries(pkc-bench-kinematics PRIVATE pkc_control pkc_warnings benchmark::benchmark)
+endif()
+
+pkc_add_test(control_pkc_test
+  SOURCES pkc/shooting_problem_test.cpp
   LIBS pkc_control)

@@ -7,3 +7,14 @@ pkc_add_test(collision_geometry_test
           ${pkc_collision_dir}/distance_properties_test.cpp
   LIBS pkc_control)
 
+pkc_add_test(collision_avoidance_test
+  SOURCES ${pkc_collision_dir}/collision_world_test.cpp
+          ${pkc_collision_dir}/collision_avoidance_test.cpp
+          ${pkc_collision_dir}/planar4_obstacle_scenario_test.cpp
+  LIBS pkc_control)
+
+if(PKC_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_collision ${pkc_collision_dir}/bench_collision.cpp)
+  target_link_libraries(bench_collision PRIVATE pkc_control pkc_warnings benchmark::benchmark)
+endif()

@@ -94,7 +94,35 @@ TEST(CapsuleBox, MatchesGoldenSectionReference)
     const SignedDistance d = distance(c, box);
     ASSERT_NEAR(d.distance, core - c.radius - box.radius, kExact) << "pair " << i;
     ASSERT_NEAR((d.point_a - test::lerp(c.a, c.b, d.t_a)).norm(), 0.0, kExact);
-    ASSERT_NEAR((d.point_b - d.point_a - d.core_distance * d.normal).norm(), 0.0, kExact);
+    if (d.core_distance >= 0.0) {
+      ASSERT_NEAR((d.point_b - d.point_a - d.core_distance * d.normal).norm(), 0.0, kExact);
+      ASSERT_NEAR(d.normal.norm(), 1.0, 1e-12);
+    }
+  }
+  EXPECT_GT(piercing, 100);
+}
+
+TEST(CapsuleBox, NormalIsTheDistanceGradientUnderTranslationAlsoWhenPiercing)
+{
+  ShapeSampler rng(15);
+  int piercing = 0;
+  for (int i = 0; i < 2000; ++i) {
+    RoundedBox box = random_box(rng);
+    box.centre *= 0.3;
+    const Eigen::Vector3d a = rng.point(0.6);
+    const Capsule c{a, a + rng.point(0.4), 0.0};
+    const SignedDistance d = distance(c, box);
+    Eigen::Vector3d gradient;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d step = 1e-6 * Eigen::Vector3d::Unit(k);
+      gradient(k) = (distance(Capsule{c.a + step, c.b + step, 0.0}, box).distance -
+                     distance(Capsule{c.a - step, c.b - step, 0.0}, box).distance) /
+                    2e-6;
+    }
+    piercing += d.core_distance < 0.0 ? 1 : 0;
+    // Central differences of a piecewise-quadratic function: exact up to round-off (1e-10) away
+    // from the measure-zero set where the witness jumps.
+    EXPECT_NEAR((gradient + d.normal).norm(), 0.0, 1e-6) << "pair " << i << " core " << d.core_distance << " t " << d.t_a << " n " << d.normal.transpose() << " g " << gradient.transpose() << " h " << box.half_extents.transpose();
   }
   EXPECT_GT(piercing, 100);
 }

@@ -1,0 +1,66 @@
+// Interpolation of a plan to the servo rate (seed eq. 11a).
+
+#include "control/pkc/nullspace_plan.hpp"
+
+#include <gtest/gtest.h>
+
+namespace pkc {
+namespace {
+
+using Plan = NullspacePlan<2, 4>;
+
+Plan linear_plan()
+{
+  Plan p;
+  p.start_ns = 1'000'000'000;
+  p.node_spacing_ns = 100'000'000;
+  p.node_count = 4;
+  for (int k = 0; k < 4; ++k) {
+    p.u[static_cast<std::size_t>(k)] = Eigen::Vector2d(0.5 * k, 2.0 - k);  // u linear in t
+  }
+  return p;
+}
+
+TEST(NullspacePlanInterpolation, PassesThroughEveryNode)
+{
+  const Plan p = linear_plan();
+  for (int k = 0; k < 4; ++k) {
+    const auto u = interpolate(p, p.start_ns + k * p.node_spacing_ns);
+    EXPECT_EQ(u, p.u[static_cast<std::size_t>(k)]);
+  }
+}
+
+TEST(NullspacePlanInterpolation, IsExactForLinearControls)
+{
+  const Plan p = linear_plan();
+  for (std::int64_t dt = 0; dt <= 300'000'000; dt += 1'000'000) {
+    const double t = static_cast<double>(dt) * 1e-9;
+    const auto u = interpolate(p, p.start_ns + dt);
+    EXPECT_NEAR(u(0), 5.0 * t, 1e-12);
+    EXPECT_NEAR(u(1), 2.0 - 10.0 * t, 1e-12);
+  }
+}
+
+TEST(NullspacePlanInterpolation, IsContinuousAcrossNodes)
+{
+  Plan p = linear_plan();
+  p.u[2] = Eigen::Vector2d(7.0, -3.0);  // a kink at node 2
+  const std::int64_t t2 = p.start_ns + 2 * p.node_spacing_ns;
+  const auto before = interpolate(p, t2 - 1);
+  const auto at = interpolate(p, t2);
+  const auto after = interpolate(p, t2 + 1);
+  EXPECT_LT((before - at).norm(), 1e-6);
+  EXPECT_LT((after - at).norm(), 1e-6);
+}
+
+TEST(NullspacePlanInterpolation, HoldsTheEndValuesOutsideTheCoveredInterval)
+{
+  const Plan p = linear_plan();
+  EXPECT_EQ(interpolate(p, 0), p.u[0]);
+  EXPECT_EQ(interpolate(p, p.end_ns() + 5'000'000), p.u[3]);
+  EXPECT_TRUE(p.covers(p.end_ns()));
+  EXPECT_FALSE(p.covers(p.end_ns() + 1));
+}
+
+}  // namespace
+}  // namespace pkc

@@ -1,0 +1,145 @@
+// Direct shooting: analytic objective gradient and limit Jacobian against central differences,
+// on both IK levels, with and without the continuity constraint; adjoint = forward sensitivities.
+
+#include "control/models/panda.hpp"
+#include "control/models/planar4.hpp"
+#include "control/pkc/shooting_problem.hpp"
+#include "control/pkc/weighted_objective.hpp"
+#include "tests/support/gradient_check.hpp"
+#include "optim/splitmix64.hpp"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+
+namespace pkc {
+namespace {
+
+constexpr auto planar = models::planar4();
+constexpr auto panda = models::panda();
+constexpr LimitRows kAllLimits{true, true, true};
+
+template <typename Problem>
+void set_up_horizon(Problem& p, const auto& model, const Eigen::Vector3d& goal, double T, int node_count)
+{
+  using Vec = typename Problem::Vec;
+  auto& hz = p.horizon();
+  hz.node_count = node_count;
+  hz.h = 0.1;
+  hz.t0 = 0.3;
+  hz.q_initial = Vec(model.q_comfort.data()) + Vec::Constant(0.05);
+  hz.qd_initial = Vec::Constant(0.02);
+  hz.u_previous = Vec::Constant(0.3);
+  ChainEvaluation<Problem::N, Problem::M> e;
+  evaluate_chain(model, hz.q_initial, PseudoInverseSettings{}, Derivatives::none, e);
+  hz.sample(StraightLineTrajectory<Problem::M>(e.pose, goal, T));
+}
+
+template <typename Problem>
+void check_derivatives(Problem& p, std::uint64_t seed)
+{
+  using X = typename Problem::X;
+  constexpr int nx = Problem::num_variables;
+  constexpr int ni = Problem::num_inequality;
+  SplitMix64 rng(seed);
+  X x;
+  for (int i = 0; i < nx; ++i) {
+    x(i) = rng.uniform(-0.5, 0.5);
+  }
+  double f = 0.0;
+  optim::Vector<0> c;
+  optim::Matrix<0, nx> dc;
+  auto g = std::make_unique<optim::Vector<ni>>();
+  auto dg = std::make_unique<optim::Matrix<ni, nx>>();
+  X grad;
+  ASSERT_TRUE(p.evaluate_functions(x, f, c, *g));
+  ASSERT_TRUE(p.evaluate_gradients(x, grad, dc, *dg));
+
+  const X numeric_grad = test::central_difference_gradient<nx>(
+      [&](const X& xs) {
+        double fs = 0.0;
+        optim::Vector<ni> gs;
+        p.evaluate_functions(xs, fs, c, gs);
+        return fs;
+      },
+      x);
+  EXPECT_LT(test::relative_error(grad, numeric_grad, 1e-3), 1e-6);
+
+  if constexpr (ni > 0) {
+    auto numeric_dg = std::make_unique<optim::Matrix<ni, nx>>();
+    *numeric_dg = test::central_difference_jacobian<ni, nx>(
+        [&](const X& xs, optim::Vector<ni>& out) {
+          double fs = 0.0;
+          p.evaluate_functions(xs, fs, c, out);
+        },
+        x);
+    EXPECT_LT(test::relative_error(*dg, *numeric_dg, 1e-3), 1e-5);
+  }
+
+  // The adjoint sweep gives the same objective gradient (velocity level).
+  if constexpr (Problem::velocity_level) {
+    p.set_objective_gradient(ObjectiveGradient::adjoint);
+    X grad_adjoint;
+    ASSERT_TRUE(p.evaluate_functions(x, f, c, *g));
+    ASSERT_TRUE(p.evaluate_gradients(x, grad_adjoint, dc, *dg));
+    EXPECT_LT((grad_adjoint - grad).template lpNorm<Eigen::Infinity>(), 1e-12 * std::max(1.0, grad.norm()));
+    p.set_objective_gradient(ObjectiveGradient::forward_sensitivity);
+  }
+}
+
+using PlanarObjective = WeightedObjective<4, 2, 4>;
+using PandaObjective = WeightedObjective<7, 6, 6>;
+const PlanarObjective kPlanarCost{{4.0, 2.0, 1.0, -0.5, 0.3}};
+const PandaObjective kPandaCost{{0.0, 0.0, 0.001, -1.0, 0.3}};
+
+TEST(ShootingProblem, VelocityLevelDerivativesMatchCentralDifferencesPlanar)
+{
+  using P = ShootingProblem<models::Planar4, 8, IkLevel::velocity, kAllLimits, false, PlanarObjective>;
+  auto p = std::make_unique<P>(planar, kPlanarCost, PkcSettings{});
+  set_up_horizon(*p, planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 8);
+  check_derivatives(*p, 1);
+}
+
+TEST(ShootingProblem, VelocityLevelDerivativesWithContinuityAndIdleNodes)
+{
+  using P = ShootingProblem<models::Planar4, 10, IkLevel::velocity, kAllLimits, true, PlanarObjective>;
+  auto p = std::make_unique<P>(planar, kPlanarCost, PkcSettings{});
+  set_up_horizon(*p, planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 7);
+  check_derivatives(*p, 2);
+}
+
+TEST(ShootingProblem, AccelerationLevelDerivativesMatchCentralDifferencesPlanar)
+{
+  using P = ShootingProblem<models::Planar4, 8, IkLevel::acceleration, kAllLimits, true, PlanarObjective>;
+  auto p = std::make_unique<P>(planar, kPlanarCost, PkcSettings{});
+  set_up_horizon(*p, planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 8);
+  check_derivatives(*p, 3);
+}
+
+TEST(ShootingProblem, VelocityLevelDerivativesMatchCentralDifferencesPanda)
+{
+  using P = ShootingProblem<models::Panda, 6, IkLevel::velocity, kAllLimits, true, PandaObjective>;
+  auto p = std::make_unique<P>(panda, kPandaCost, PkcSettings{});
+  set_up_horizon(*p, panda, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0, 6);
+  check_derivatives(*p, 4);
+}
+
+TEST(ShootingProblem, AccelerationLevelDerivativesMatchCentralDifferencesPanda)
+{
+  using P = ShootingProblem<models::Panda, 5, IkLevel::acceleration, kAllLimits, false, PandaObjective>;
+  auto p = std::make_unique<P>(panda, kPandaCost, PkcSettings{});
+  set_up_horizon(*p, panda, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0, 5);
+  check_derivatives(*p, 5);
+}
+
+TEST(ShootingProblem, RowCountsMatchTheReferenceMpcSize)
+{
+  // benchmarks.md B3: 98 variables (u_2..u_15, u_1 fixed) and 392 position + velocity rows.
+  using P = ShootingProblem<models::Panda, 15, IkLevel::velocity, LimitRows{true, true, false}, true, PandaObjective>;
+  static_assert(P::num_variables == 98);
+  static_assert(P::num_inequality == 392);
+  SUCCEED();
+}
+
+}  // namespace
+}  // namespace pkc
