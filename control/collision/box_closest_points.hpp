@@ -11,7 +11,11 @@
 // The minimiser is therefore a breakpoint, the stationary point of one quadratic piece, or a
 // crossing of two linear pieces; f is evaluated exactly at all of them. When the segment pierces
 // the box the result is the depth of its deepest point, which never exceeds the true
-// penetration depth (the distance to translate the box off the whole segment).
+// penetration depth (the distance to translate the box off the whole segment). That point
+// usually lies where two faces are equally deep (or on a mid-plane of the box); `normal` is then
+// the distance's gradient (a weighted mix of the two face normals, shorter than 1, zero on a
+// mid-plane), not a unit vector, so that the
+// envelope-theorem gradient of distance_gradient.hpp stays exact.
 
 #include "control/collision/shapes.hpp"
 #include "control/collision/signed_distance.hpp"
@@ -148,6 +152,31 @@ inline SignedDistance closest_points_segment_box(const Eigen::Vector3d& a0, cons
 
   SignedDistance r = closest_points_point_box(a0 + best_t * (a1 - a0), box);
   r.t_a = best_t;
+  if (best_f < 0.0 && best_t > 0.0 && best_t < 1.0) {
+    // The deepest point of a piercing segment lies where two of the six face depths
+    // sigma p_k - h_k are equal (two faces, or both sides of one axis on its mid-plane); there the
+    // distance's gradient is the multiplier-weighted mix of both, the one whose slope along the
+    // segment vanishes, and it is shorter than a unit vector (zero on a mid-plane).
+    const Eigen::Vector3d p = p0 + best_t * d;
+    const double tolerance = 1e-12 * (1.0 + d.norm());
+    for (int i = 0; i < 6; ++i) {
+      const int k_i = i / 2;
+      const double sigma_i = i % 2 == 0 ? 1.0 : -1.0;
+      for (int j = i + 1; j < 6; ++j) {
+        const int k_j = j / 2;
+        const double sigma_j = j % 2 == 0 ? 1.0 : -1.0;
+        const double beta_i = sigma_i * d(k_i);
+        const double beta_j = sigma_j * d(k_j);
+        const bool active = sigma_i * p(k_i) - h(k_i) >= best_f - tolerance &&
+                            sigma_j * p(k_j) - h(k_j) >= best_f - tolerance;
+        if (active && beta_i * beta_j < 0.0) {
+          const double lambda_i = beta_j / (beta_j - beta_i);
+          r.normal = -(lambda_i * sigma_i * box.rotation.col(k_i) + (1.0 - lambda_i) * sigma_j * box.rotation.col(k_j));
+          return r;
+        }
+      }
+    }
+  }
   return r;
 }
 

@@ -3,9 +3,12 @@
 // witnesses on their cores.
 //
 // Invariants (tests check them): point_b - point_a == core_distance * normal, |normal| == 1,
-// distance == core_distance - radius_a - radius_b. The surface witnesses are
+// distance == core_distance - radius_a - radius_b; the one exception is a segment whose
+// deepest point inside a box core lies between two faces (box_closest_points.hpp), where
+// `normal` is the distance gradient and shorter than 1. The surface witnesses are
 // point_a + radius_a * normal and point_b - radius_b * normal.
-// Moving B along `normal` (or A against it) increases the distance at rate 1.
+// `normal` is the gradient of the distance with respect to translating B, -normal with respect
+// to translating A.
 
 #include <Eigen/Core>
 

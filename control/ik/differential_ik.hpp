@@ -9,7 +9,13 @@
 
 #include <Eigen/Core>
 
+#include <type_traits>
+
 namespace pkc {
+
+// Non-deducing alias: N comes from the evaluation, so u and qd may be any Eigen expression.
+template <int N>
+using Vector = std::type_identity_t<Eigen::Matrix<double, N, 1>>;
 
 struct IkGains {
   double K = 5.0;        // velocity-level drift compensation [1/s]
@@ -29,7 +35,7 @@ Eigen::Matrix<double, M, 1> effective_task_velocity(const ChainEvaluation<N, M>&
 // Seed eq. (1): qd = J# wd_eff + N u.
 template <int N, int M>
 Eigen::Matrix<double, N, 1> velocity_ik(const ChainEvaluation<N, M>& eval, const TaskReference<M>& ref,
-                                        const Eigen::Matrix<double, N, 1>& u, const IkGains& gains)
+                                        const Vector<N>& u, const IkGains& gains)
 {
   Eigen::Matrix<double, N, 1> qd;
   qd.noalias() = eval.pinv.J_pinv * effective_task_velocity(eval, ref, gains);
@@ -41,7 +47,7 @@ Eigen::Matrix<double, N, 1> velocity_ik(const ChainEvaluation<N, M>& eval, const
 // The task-error term is analytic (quaternion propagation), not a forward difference as in the seed.
 template <int N, int M>
 void velocity_ik_derivatives(const ChainEvaluation<N, M>& eval, const TaskReference<M>& ref,
-                             const Eigen::Matrix<double, N, 1>& u, const IkGains& gains,
+                             const Vector<N>& u, const IkGains& gains,
                              Eigen::Matrix<double, N, N>& df_dq, Eigen::Matrix<double, N, N>& df_du)
 {
   const Eigen::Matrix<double, M, 1> w_eff = effective_task_velocity(eval, ref, gains);
@@ -58,7 +64,7 @@ void velocity_ik_derivatives(const ChainEvaluation<N, M>& eval, const TaskRefere
 // wdd_eff - Jdot qd = wd_ddot + Kd (wd_dot - J qd) + Kp (w_d - w) - Jdot qd
 template <int N, int M>
 Eigen::Matrix<double, M, 1> effective_task_acceleration(const ChainEvaluation<N, M>& eval,
-                                                        const Eigen::Matrix<double, N, 1>& qd,
+                                                        const Vector<N>& qd,
                                                         const TaskReference<M>& ref, const IkGains& gains)
 {
   Eigen::Matrix<double, M, N> J_dot;
@@ -71,8 +77,8 @@ Eigen::Matrix<double, M, 1> effective_task_acceleration(const ChainEvaluation<N,
 
 // Seed eq. (2): qdd = J# (wdd_eff - Jdot qd) + N (u - k qd). Needs eval with first-order derivatives (Jdot).
 template <int N, int M>
-Eigen::Matrix<double, N, 1> acceleration_ik(const ChainEvaluation<N, M>& eval, const Eigen::Matrix<double, N, 1>& qd,
-                                            const TaskReference<M>& ref, const Eigen::Matrix<double, N, 1>& u,
+Eigen::Matrix<double, N, 1> acceleration_ik(const ChainEvaluation<N, M>& eval, const Vector<N>& qd,
+                                            const TaskReference<M>& ref, const Vector<N>& u,
                                             const IkGains& gains)
 {
   Eigen::Matrix<double, N, 1> qdd;
@@ -84,8 +90,8 @@ Eigen::Matrix<double, N, 1> acceleration_ik(const ChainEvaluation<N, M>& eval, c
 // Partial derivatives of eq. (2) w.r.t. q, qd and u, all analytic (including d(Jdot qd)/dq).
 template <int N, int M, int C>
 void acceleration_ik_derivatives(const RobotModel<N, M, C>& model, const ChainEvaluation<N, M>& eval,
-                                 const Eigen::Matrix<double, N, 1>& qd, const TaskReference<M>& ref,
-                                 const Eigen::Matrix<double, N, 1>& u, const IkGains& gains,
+                                 const Vector<N>& qd, const TaskReference<M>& ref,
+                                 const Vector<N>& u, const IkGains& gains,
                                  Eigen::Matrix<double, N, N>& df_dq, Eigen::Matrix<double, N, N>& df_dqd,
                                  Eigen::Matrix<double, N, N>& df_du)
 {

@@ -5,6 +5,7 @@
 #include "control/robot_model.hpp"
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <array>
 #include <cmath>

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <type_traits>
 
 namespace pkc {
 
@@ -23,11 +24,12 @@ struct CollisionAvoidanceSettings {
 };
 
 // l_CA at the configuration whose frames are given, with the obstacles predicted at `time` [s];
-// writes dl/dq into *gradient when it is not null.
+// writes dl/dq into *gradient when it is not null (not deduced, so nullptr works).
 template <int N, int M, int C, int K, int S>
 double collision_avoidance_cost(const RobotModel<N, M, C>& model, const FrameKinematics<N>& frames,
                                 const collision::CollisionWorld<K, S>& world, double time,
-                                const CollisionAvoidanceSettings& settings, Eigen::Matrix<double, N, 1>* gradient)
+                                const CollisionAvoidanceSettings& settings,
+                                std::type_identity_t<Eigen::Matrix<double, N, 1>>* gradient)
 {
   double l = 0.0;
   if (gradient != nullptr) {

@@ -1,0 +1,86 @@
+#pragma once
+// Executes a motion at the servo rate h_RT the way the benchmarks score it (benchmarks.md,
+// "Cost of an executed motion"): the nullspace control fed to the differential IK, forward Euler,
+// the running cost integrated with the trapezoidal rule. Every method, RMRC included, is scored by
+// this one integrator, so numbers compare executed motions, not each solver's discretisation.
+
+#include "control/ik/differential_ik.hpp"
+#include "control/pkc/pkc_horizon.hpp"
+
+#include <Eigen/Core>
+
+#include <cmath>
+
+namespace pkc {
+
+template <typename Model, IkLevel Level, typename Objective>
+class ExecutedMotion {
+public:
+  static constexpr int N = Model::dof;
+  static constexpr int M = Model::task_dim;
+  using Vec = Eigen::Matrix<double, N, 1>;
+
+  ExecutedMotion(const Model& model, const Objective& objective, const PkcSettings& settings, const Vec& q0,
+                 double h_rt)
+      : model_(model), objective_(objective), settings_(settings), h_(h_rt), q_(q0)
+  {
+    qd_.setZero();
+    evaluate();
+  }
+
+  // Applies u over [t, t + h_RT): one Euler step of the IK at the current state.
+  bool step(const TaskReference<M>& ref, const Vec& u)
+  {
+    if constexpr (Level == IkLevel::velocity) {
+      qd_ = velocity_ik(eval_, ref, u, settings_.gains);
+      q_ += h_ * qd_;
+    } else {
+      qdd_ = acceleration_ik(eval_, qd_, ref, u, settings_.gains);
+      q_ += h_ * qd_;
+      qd_ += h_ * qdd_;
+    }
+    t_ += h_;
+    const double l_prev = l_;
+    u_ = u;
+    if (!evaluate()) {
+      return false;
+    }
+    cost_ += 0.5 * h_ * (l_prev + l_);
+    return q_.allFinite() && qd_.allFinite();
+  }
+
+  [[nodiscard]] const Vec& q() const { return q_; }
+  [[nodiscard]] const Vec& qd() const { return qd_; }
+  [[nodiscard]] const Vec& qdd() const { return qdd_; }
+  [[nodiscard]] double time() const { return t_; }
+  [[nodiscard]] double cost() const { return cost_; }              // L so far
+  [[nodiscard]] double stage_cost() const { return l_; }           // l at the current state
+  [[nodiscard]] const ChainEvaluation<N, M>& evaluation() const { return eval_; }
+
+private:
+  // l is evaluated at the new state with the control just applied (u held over the step).
+  bool evaluate()
+  {
+    const Derivatives need = Level == IkLevel::acceleration ? Derivatives::first_order : Derivatives::none;
+    if (evaluate_chain(model_, q_, settings_.pseudo_inverse, need, eval_) == PseudoInverseStatus::singular) {
+      return false;
+    }
+    l_ = objective_(model_, eval_, u_, t_, nullptr, nullptr);
+    return std::isfinite(l_);
+  }
+
+  const Model& model_;
+  Objective objective_;
+  PkcSettings settings_;
+  double h_;
+  double t_ = 0.0;
+  Vec q_;
+  Vec qd_;
+  Vec qdd_ = Vec::Zero();
+  Vec u_ = Vec::Zero();
+  double l_ = 0.0;
+  double cost_ = 0.0;
+  ChainEvaluation<N, M> eval_;
+};
+
+}  // namespace pkc

@@ -1,0 +1,217 @@
+#pragma once
+// The Predictive Kinematics Controller in MPC mode (seed Sec. III, IV-E): every MPC period it
+// solves the shooting problem over the receding horizon T_PKC = (K - 1) h_PKC with the in-house
+// SQP, starting from a predicted initial state, with the first control fixed to the one applied
+// last (continuity constraint), initialised from the ASC solution or from the previous plan
+// shifted by one node. The solve runs in bounded slices (step) so an executive can schedule it.
+
+#include "control/pkc/nullspace_plan.hpp"
+#include "control/pkc/shooting_problem.hpp"
+#include "optim/sqp_solver.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+
+namespace pkc {
+
+enum class InitialGuess {
+  asc,              // ASC rollout u_k = -k_asc grad_q l(q_k) along the horizon (the seed's choice)
+  shifted_previous, // previous solution shifted by one node, last node repeated
+  best_of_both,     // whichever of the two has the lower objective
+};
+
+struct PredictiveControllerSettings {
+  InitialGuess initial_guess = InitialGuess::shifted_previous;
+  double asc_gain = 50.0;      // k of the ASC law used for the initial guess
+  bool keep_hessian = true;    // warm-start the SQP (BFGS Hessian and active set) across horizons
+  optim::SqpSettings sqp{};
+};
+
+enum class PlannerStatus { idle, running, done, failed };
+
+template <typename Model, int K, IkLevel Level, LimitRows Limits, typename Objective>
+class PredictiveController {
+public:
+  using Problem = ShootingProblem<Model, K, Level, Limits, true, Objective>;
+  static constexpr int N = Model::dof;
+  static constexpr int M = Model::task_dim;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using X = typename Problem::X;
+  using Plan = NullspacePlan<N, K>;
+
+  PredictiveController(const Model& model, const Objective& objective, const PkcSettings& pkc,
+                       const PredictiveControllerSettings& settings)
+      : model_(model), pkc_(pkc), settings_(settings), problem_(model, objective, pkc), solver_(settings.sqp)
+  {
+  }
+
+  // Starts the solve of the horizon beginning at t0 from the predicted state (q0, qd0), with u_applied
+  // the control in force at t0 (it becomes u_1 of the new horizon).
+  void begin(const StraightLineTrajectory<M>& trajectory, double t0, const Vec& q0, const Vec& qd0, const Vec& u_applied)
+  {
+    auto& hz = problem_.horizon();
+    hz.t0 = t0;
+    hz.q_initial = q0;
+    hz.qd_initial = qd0;
+    hz.u_previous = u_applied;
+    hz.sample(trajectory);
+    choose_initial_guess();
+    if (settings_.keep_hessian && has_previous_) {
+      solver_.start_warm(problem_, x0_);
+    } else {
+      solver_.start(problem_, x0_);
+    }
+    status_ = solver_.status() == optim::SolveStatus::running ? PlannerStatus::running : PlannerStatus::failed;
+  }
+
+  // Runs up to `iterations` SQP iterations. On completion the plan is the best iterate (the last
+  // one if converged, else the best feasible one seen); a solve without a feasible iterate fails.
+  PlannerStatus step(int iterations)
+  {
+    if (status_ != PlannerStatus::running) {
+      return status_;
+    }
+    const optim::SolveStatus s = solver_.step(problem_, iterations);
+    if (s == optim::SolveStatus::running) {
+      return status_;
+    }
+    last_solve_status_ = s;
+    const X* x = nullptr;
+    if (s == optim::SolveStatus::converged) {
+      x = &solver_.x();
+    } else if (solver_.report().has_feasible_iterate) {
+      x = &solver_.best_feasible_x();
+    }
+    if (x == nullptr) {
+      status_ = PlannerStatus::failed;
+      return status_;
+    }
+    solution_ = *x;
+    has_previous_ = true;
+    publish(*x);
+    status_ = PlannerStatus::done;
+    return status_;
+  }
+
+  // Solves the whole horizon in one call.
+  PlannerStatus solve(const StraightLineTrajectory<M>& trajectory, double t0, const Vec& q0, const Vec& qd0,
+                      const Vec& u_applied)
+  {
+    begin(trajectory, t0, q0, qd0, u_applied);
+    while (status_ == PlannerStatus::running) {
+      step(settings_.sqp.max_iterations);
+    }
+    return status_;
+  }
+
+  [[nodiscard]] const Plan& plan() const { return plan_; }
+  [[nodiscard]] PlannerStatus status() const { return status_; }
+  [[nodiscard]] optim::SolveStatus solver_status() const { return last_solve_status_; }
+  [[nodiscard]] const optim::SqpReport& report() const { return solver_.report(); }
+  [[nodiscard]] const Problem& problem() const { return problem_; }
+  [[nodiscard]] InitialGuess guess_used() const { return guess_used_; }
+  void reset() { has_previous_ = false; }
+
+private:
+  static constexpr auto at(int k) { return static_cast<std::size_t>(k); }
+
+  // ASC rollout: u_k = -k_asc dl/dq (q_k) (with u_1 the fixed previous control).
+  void asc_guess(X& x)
+  {
+    const auto& hz = problem_.horizon();
+    Vec q = hz.q_initial;
+    Vec qd = hz.qd_initial;
+    x.setZero();
+    for (int k = 0; k < K; ++k) {
+      if (evaluate_chain(model_, q, pkc_.pseudo_inverse, Derivatives::first_order, eval_) ==
+          PseudoInverseStatus::singular) {
+        return;  // the rest of the guess stays u = 0 (RMRC)
+      }
+      Vec grad_q;
+      Vec grad_u;
+      problem_.objective()(model_, eval_, Vec::Zero().eval(), hz.t0 + k * hz.h, &grad_q, &grad_u);
+      const Vec u = k == 0 ? hz.u_previous : Vec(-settings_.asc_gain * grad_q);
+      if (k >= 1) {
+        x.template segment<N>((k - 1) * N) = u;
+      }
+      const auto& ref = hz.reference[at(k)];
+      if constexpr (Level == IkLevel::velocity) {
+        q += hz.h * velocity_ik(eval_, ref, u, pkc_.gains);
+      } else {
+        const Vec qdd = acceleration_ik(eval_, qd, ref, u, pkc_.gains);
+        q += hz.h * qd + 0.5 * hz.h * hz.h * qdd;
+        qd += hz.h * qdd;
+      }
+    }
+  }
+
+  // Previous solution (u_2..u_K of the old horizon) shifted one node: old u_{k+1} -> new u_k.
+  void shifted_guess(X& x) const
+  {
+    for (int k = 1; k < K; ++k) {
+      const int old_node = k + 1 < K ? k + 1 : K - 1;
+      x.template segment<N>((k - 1) * N) = solution_.template segment<N>((old_node - 1) * N);
+    }
+  }
+
+  double guess_objective(const X& x)
+  {
+    double f = 0.0;
+    optim::Vector<0> c;
+    if (!problem_.evaluate_functions(x, f, c, g_scratch_)) {
+      return std::numeric_limits<double>::infinity();
+    }
+    return f;
+  }
+
+  void choose_initial_guess()
+  {
+    const InitialGuess wanted = has_previous_ ? settings_.initial_guess : InitialGuess::asc;
+    if (wanted == InitialGuess::shifted_previous) {
+      shifted_guess(x0_);
+      guess_used_ = InitialGuess::shifted_previous;
+      return;
+    }
+    asc_guess(x0_);
+    guess_used_ = InitialGuess::asc;
+    if (wanted == InitialGuess::best_of_both) {
+      shifted_guess(x_alt_);
+      if (guess_objective(x_alt_) < guess_objective(x0_)) {
+        x0_ = x_alt_;
+        guess_used_ = InitialGuess::shifted_previous;
+      }
+    }
+  }
+
+  void publish(const X& x)
+  {
+    const auto& hz = problem_.horizon();
+    plan_.start_ns = static_cast<std::int64_t>(std::llround(hz.t0 * 1e9));
+    plan_.node_spacing_ns = static_cast<std::int64_t>(std::llround(hz.h * 1e9));
+    plan_.node_count = K;
+    ++plan_.sequence;
+    plan_.u[0] = hz.u_previous;
+    for (int k = 1; k < K; ++k) {
+      plan_.u[at(k)] = x.template segment<N>((k - 1) * N);
+    }
+  }
+
+  const Model& model_;
+  PkcSettings pkc_;
+  PredictiveControllerSettings settings_;
+  Problem problem_;
+  optim::SqpSolver<Problem> solver_;
+  X x0_ = X::Zero();
+  X x_alt_ = X::Zero();
+  X solution_ = X::Zero();
+  optim::Vector<Problem::num_inequality> g_scratch_;
+  ChainEvaluation<N, M> eval_;
+  Plan plan_{};
+  bool has_previous_ = false;
+  PlannerStatus status_ = PlannerStatus::idle;
+  optim::SolveStatus last_solve_status_ = optim::SolveStatus::running;
+  InitialGuess guess_used_ = InitialGuess::asc;
+};
+
+}  // namespace pkc

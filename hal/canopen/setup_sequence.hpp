@@ -1,0 +1,32 @@
+#pragma once
+// The expedited SDO transfers that put a CiA 402 drive into CSP with this project's PDOs, in the
+// order CiA 301 §7.5.2.35/36 requires for PDO mapping: switch the PDO off (COB-ID bit 31),
+// set the transmission type, clear the mapping count, write the entries, set the count, switch
+// the PDO on. Before that: heartbeat producer time (0x1017), mode CSP (0x6060 = 8, read back
+// from 0x6061) and the interpolation time period (0x60C2 = cycle).
+
+#include "hal/canopen/network_config.hpp"
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+namespace pkc::hal::canopen {
+
+struct SdoStep {
+  bool upload = false;       // false: download `value`; true: upload and expect `value`
+  std::uint16_t index = 0;
+  std::uint8_t subindex = 0;
+  std::uint8_t size = 0;     // bytes: 1, 2 or 4
+  std::uint32_t value = 0;
+};
+
+inline constexpr std::size_t kMaxSetupSteps = 40;
+using SetupSequence = std::array<SdoStep, kMaxSetupSteps>;
+
+// Returns the number of steps written to `steps`; 0 if the cycle cannot be expressed in 0x60C2
+// (value u8 times 10^-3 s or 10^-6 s).
+std::size_t build_setup_sequence(PdoLayout layout, std::uint8_t node, const CycleTiming& timing,
+                                 SetupSequence& steps);
+
+}  // namespace pkc::hal::canopen

@@ -1,0 +1,138 @@
+// The PKC in MPC mode on benchmark B3 (panda-manipulability): behaviour, continuity between
+// horizons and determinism. Timing is the benchmark's business, not this test's.
+
+#include "control/models/panda.hpp"
+#include "control/pkc/executed_motion.hpp"
+#include "control/pkc/predictive_controller.hpp"
+#include "control/pkc/receding_horizon.hpp"
+#include "control/pkc/weighted_objective.hpp"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <vector>
+
+namespace pkc {
+namespace {
+
+constexpr auto panda = models::panda();
+using Vec7 = Eigen::Matrix<double, 7, 1>;
+using Objective = WeightedObjective<7, 6, 6>;
+using Controller = PredictiveController<models::Panda, 15, IkLevel::velocity, LimitRows{true, true, false}, Objective>;
+using Motion = ExecutedMotion<models::Panda, IkLevel::velocity, Objective>;
+
+const Objective kB3Cost{{0.0, 0.0, 0.001, -1.0, 0.3}};  // l = -l_MM + 0.001 l_u
+
+PredictiveControllerSettings b3_settings(InitialGuess guess)
+{
+  PredictiveControllerSettings s;
+  s.initial_guess = guess;
+  s.sqp.max_iterations = 50;
+  s.sqp.stationarity_tolerance = 1e-6;
+  s.sqp.complementarity_tolerance = 1e-6;
+  s.sqp.feasibility_tolerance = 1e-8;
+  return s;
+}
+
+struct B3Run {
+  double m0 = 0.0;
+  double m_min = 0.0;
+  double max_task_error = 0.0;
+  double max_speed_ratio = 0.0;  // max |qd_i| / qd_max_i
+  RecedingHorizonStats stats;
+  std::vector<double> trace;     // q at every servo step, flattened
+  int continuity_violations = 0;
+};
+
+B3Run run_b3(InitialGuess guess)
+{
+  auto controller = std::make_unique<Controller>(panda, kB3Cost, PkcSettings{}, b3_settings(guess));
+  const Vec7 q0(panda.q_comfort.data());
+  Motion motion(panda, kB3Cost, PkcSettings{}, q0, 1e-3);
+  const StraightLineTrajectory<6> line(motion.evaluation().pose, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0);
+  B3Run run;
+  run.m0 = motion.evaluation().pinv.manipulability;
+  run.m_min = run.m0;
+  NullspacePlan<7, 15> previous{};
+  auto solve_hook = [&](int, auto&& solve) {
+    const PlannerStatus status = solve();
+    if (status == PlannerStatus::done && previous.node_count > 0) {
+      const auto& plan = controller->plan();
+      if (interpolate(previous, plan.start_ns) != plan.u[0]) {
+        ++run.continuity_violations;
+      }
+    }
+    if (status == PlannerStatus::done) {
+      previous = controller->plan();
+    }
+    return status;
+  };
+  auto step_hook = [&](const Motion& m) {
+    run.m_min = std::min(run.m_min, m.evaluation().pinv.manipulability);
+    const auto ref = line.at(m.time());
+    run.max_task_error = std::max(run.max_task_error, task_error<6>(ref.pose, m.evaluation().pose).norm());
+    for (int i = 0; i < 7; ++i) {
+      run.max_speed_ratio = std::max(run.max_speed_ratio, std::abs(m.qd()(i)) / panda.qd_max[static_cast<std::size_t>(i)]);
+      run.trace.push_back(m.q()(i));
+    }
+  };
+  run.stats = run_receding_horizon(*controller, motion, line, 6.0, 1e-3, 100, solve_hook, step_hook);
+  return run;
+}
+
+TEST(PredictiveControllerB3, KeepsManipulabilityFarAboveRmrcAndAsc)
+{
+  const B3Run run = run_b3(InitialGuess::shifted_previous);
+  EXPECT_EQ(run.stats.cycles, 60);
+  EXPECT_EQ(run.stats.failed_solves, 0);
+  // benchmarks.md: RMRC 22.8 %, ASC (k = 50) 40.9 %, independent PKC implementation 55.9 % of m0.
+  EXPECT_GT(run.m_min / run.m0, 0.50);
+  EXPECT_LT(run.max_task_error, 2e-3);   // the task is still tracked exactly (drift-compensated)
+  EXPECT_LE(run.max_speed_ratio, 1.0 + 1e-3);  // velocity limits hold at the nodes; tiny overshoot between
+}
+
+TEST(PredictiveControllerB3, AscInitialGuessReachesTheSameMotion)
+{
+  const B3Run shifted = run_b3(InitialGuess::shifted_previous);
+  const B3Run asc = run_b3(InitialGuess::asc);
+  EXPECT_EQ(asc.stats.failed_solves, 0);
+  EXPECT_NEAR(asc.m_min / asc.m0, shifted.m_min / shifted.m0, 0.01);
+}
+
+TEST(PredictiveControllerB3, FirstControlOfEveryHorizonContinuesTheAppliedOne)
+{
+  const B3Run run = run_b3(InitialGuess::shifted_previous);
+  EXPECT_EQ(run.continuity_violations, 0);
+}
+
+TEST(PredictiveControllerB3, IsBitForBitDeterministic)
+{
+  const B3Run a = run_b3(InitialGuess::shifted_previous);
+  const B3Run b = run_b3(InitialGuess::shifted_previous);
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  EXPECT_EQ(a.trace, b.trace);
+}
+
+TEST(PredictiveController, SlicedSolveEqualsOneCallSolve)
+{
+  const Vec7 q0(panda.q_comfort.data());
+  ChainEvaluation<7, 6> e;
+  evaluate_chain(panda, q0, {}, Derivatives::none, e);
+  const StraightLineTrajectory<6> line(e.pose, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0);
+  auto whole = std::make_unique<Controller>(panda, kB3Cost, PkcSettings{}, b3_settings(InitialGuess::asc));
+  auto sliced = std::make_unique<Controller>(panda, kB3Cost, PkcSettings{}, b3_settings(InitialGuess::asc));
+  ASSERT_EQ(whole->solve(line, 3.0, q0, Vec7::Zero(), Vec7::Zero()), PlannerStatus::done);
+  sliced->begin(line, 3.0, q0, Vec7::Zero(), Vec7::Zero());
+  int slices = 0;
+  while (sliced->step(1) == PlannerStatus::running) {
+    ++slices;
+  }
+  EXPECT_GT(slices, 0);
+  ASSERT_EQ(sliced->status(), PlannerStatus::done);
+  for (int k = 0; k < 15; ++k) {
+    EXPECT_EQ(whole->plan().u[static_cast<std::size_t>(k)], sliced->plan().u[static_cast<std::size_t>(k)]);
+  }
+}
+
+}  // namespace
+}  // namespace pkc

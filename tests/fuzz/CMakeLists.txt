@@ -1,0 +1,11 @@
+# libFuzzer targets (clang only): configure with the `fuzz` preset.
+# pkc_add_fuzzer(<name> SOURCES <files...> LIBS <targets...>)
+function(pkc_add_fuzzer name)
+  cmake_parse_arguments(arg "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${arg_SOURCES})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${name} PRIVATE ${arg_LIBS})
+endfunction()
+include(${CMAKE_CURRENT_SOURCE_DIR}/can.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/canopen.cmake OPTIONAL)
