@@ -111,6 +111,7 @@ public:
   [[nodiscard]] const optim::SqpReport& report() const { return solver_.report(); }
   [[nodiscard]] const Problem& problem() const { return problem_; }
   [[nodiscard]] InitialGuess guess_used() const { return guess_used_; }
+  [[nodiscard]] const X& initial_guess() const { return x0_; }
   void reset() { has_previous_ = false; }
 
 private:

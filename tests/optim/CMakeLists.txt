@@ -1,1 +1,13 @@
 # tests/optim
+pkc_add_test(pkc_optim_hs_tests
+  SOURCES hs_collection_test.cpp
+  LIBS pkc_optim
+  LABELS optim)
+pkc_add_test(pkc_optim_tests
+  SOURCES dual_active_set_qp_test.cpp damped_bfgs_test.cpp sqp_solver_test.cpp
+  LIBS pkc_optim
+  LABELS optim)
+
+if(PKC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

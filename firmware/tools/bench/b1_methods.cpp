@@ -1,0 +1,128 @@
+#include "firmware/tools/bench/b1_methods.hpp"
+
+#include "control/pkc/shooting_problem.hpp"
+#include "firmware/tools/bench/nlopt_slsqp.hpp"
+#include "optim/sqp_solver.hpp"
+
+#include <chrono>
+#include <memory>
+
+namespace pkc::bench {
+namespace {
+
+constexpr auto planar = models::planar4();
+using Shooting = ShootingProblem<models::Planar4, kB1MaxNodes, IkLevel::velocity, kNoLimitRows, false, B1Objective>;
+
+double seconds_since(std::chrono::steady_clock::time_point t0)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <typename Problem>
+void set_up_global_horizon(Problem& p, const B1Trajectory& tr)
+{
+  auto& hz = p.horizon();
+  hz.node_count = tr.node_count;
+  hz.h = 0.1;
+  hz.t0 = 0.0;
+  hz.q_initial = tr.q_start;
+  hz.sample(tr.line);
+}
+
+optim::SqpSettings b1_sqp_settings()
+{
+  optim::SqpSettings s;
+  s.max_iterations = 500;
+  s.max_evaluations = 5000;
+  s.stationarity_tolerance = 1e-6;
+  return s;
+}
+
+std::vector<Eigen::Vector4d> controls_of(const Shooting& p, const Shooting::X& x, int node_count)
+{
+  std::vector<Eigen::Vector4d> u;
+  for (int k = 0; k < node_count; ++k) {
+    u.push_back(p.control(x, k));
+  }
+  return u;
+}
+
+Shooting::X pack(const std::vector<Eigen::Vector4d>& u)
+{
+  Shooting::X x = Shooting::X::Zero();
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    x.segment<4>(static_cast<Eigen::Index>(4 * k)) = u[k];
+  }
+  return x;
+}
+
+B1Solution solve_shooting(const B1Trajectory& tr, ObjectiveGradient gradient)
+{
+  auto p = std::make_unique<Shooting>(planar, b1_objective(), PkcSettings{});
+  set_up_global_horizon(*p, tr);
+  p->set_objective_gradient(gradient);
+  auto solver = std::make_unique<optim::SqpSolver<Shooting>>(b1_sqp_settings());
+  const auto t0 = std::chrono::steady_clock::now();
+  const Shooting::X x0 = pack(b1_asc_guess(tr));
+  const optim::SolveStatus status = solver->solve(*p, x0);
+  B1Solution s;
+  s.seconds = seconds_since(t0);
+  s.ok = status == optim::SolveStatus::converged || status == optim::SolveStatus::iteration_limit;
+  s.iterations = solver->report().iterations;
+  s.u_nodes = controls_of(*p, solver->x(), tr.node_count);
+  return s;
+}
+
+B1Solution solve_shooting_slsqp(const B1Trajectory& tr)
+{
+  auto p = std::make_unique<Shooting>(planar, b1_objective(), PkcSettings{});
+  set_up_global_horizon(*p, tr);
+  p->set_objective_gradient(ObjectiveGradient::adjoint);
+  const auto t0 = std::chrono::steady_clock::now();
+  Shooting::X x = pack(b1_asc_guess(tr));
+  NloptSlsqp<Shooting> slsqp;
+  const SlsqpResult r = slsqp.solve(*p, x, 1e-10, 1e-8, 5000);
+  B1Solution s;
+  s.seconds = seconds_since(t0);
+  s.ok = r.ok;
+  s.iterations = r.evaluations;
+  s.u_nodes = controls_of(*p, x, tr.node_count);
+  return s;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector4d> b1_asc_guess(const B1Trajectory& tr)
+{
+  std::vector<Eigen::Vector4d> u;
+  Eigen::Vector4d q = tr.q_start;
+  ChainEvaluation<4, 2> e;
+  const B1Objective objective = b1_objective();
+  for (int k = 0; k < tr.node_count; ++k) {
+    evaluate_chain(planar, q, {}, Derivatives::first_order, e);
+    Eigen::Vector4d gq;
+    Eigen::Vector4d gu;
+    objective(planar, e, Eigen::Vector4d::Zero(), 0.1 * k, &gq, &gu);
+    u.push_back(-gq);
+    q += 0.1 * velocity_ik(e, tr.line.at(0.1 * k), u.back(), IkGains{});
+  }
+  return u;
+}
+
+std::vector<B1Method> b1_methods(const BenchOptions& options)
+{
+  std::vector<B1Method> m;
+  if (options.wants("shooting")) {
+    m.push_back({"shooting", "shooting, in-house SQP (adjoint gradient)", true,
+                 [](const B1Trajectory& tr) { return solve_shooting(tr, ObjectiveGradient::adjoint); }});
+    m.push_back({"shooting_sens", "shooting, in-house SQP (forward sensitivities)", false,
+                 [](const B1Trajectory& tr) { return solve_shooting(tr, ObjectiveGradient::forward_sensitivity); }});
+  }
+  if (options.wants("slsqp")) {
+    m.push_back({"shooting_slsqp", "shooting, NLopt SLSQP (same gradients)", false, solve_shooting_slsqp});
+  }
+  append_b1_transcriptions(options, m);
+  return m;
+}
+
+}  // namespace pkc::bench

@@ -1,0 +1,159 @@
+// B1 — 50 random planar4 trajectories, global solution (seed Table II): every method solves one
+// horizon spanning the whole trajectory; the executed motions are scored by one integrator at
+// h_RT = 1 ms against RMRC.
+
+#include "control/models/planar4.hpp"
+#include "control/pkc/executed_motion.hpp"
+#include "control/pkc/shooting_problem.hpp"
+#include "control/pkc/weighted_objective.hpp"
+#include "firmware/tools/bench/b1_methods.hpp"
+#include "firmware/tools/bench/benchmarks.hpp"
+#include "firmware/tools/bench/report.hpp"
+#include "firmware/tools/bench/statistics.hpp"
+#include "optim/splitmix64.hpp"
+
+#include <cmath>
+#include <iostream>
+#include <numbers>
+#include <sstream>
+
+namespace pkc::bench {
+
+B1Trajectory b1_trajectory(int index)
+{
+  constexpr auto model = models::planar4();
+  SplitMix64 rng(1000 + static_cast<std::uint64_t>(index));
+  B1Trajectory tr;
+  tr.index = index;
+  const double pi = std::numbers::pi;
+  tr.q_start(0) = rng.uniform(-pi / 2, pi / 2);
+  for (int i = 1; i < 4; ++i) {
+    tr.q_start(i) = rng.uniform(-1.2, 1.2);
+  }
+  FrameKinematics<4> frames;
+  forward_kinematics(model, tr.q_start, frames);
+  const Eigen::Vector3d w_a = frames.origin[5];
+  Eigen::Vector3d w_b;
+  for (;;) {
+    const double phi = rng.uniform(-pi, pi);
+    const double d = rng.uniform(0.3, 0.8);
+    w_b = w_a + d * Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0);
+    const double r = w_b.head<2>().norm();
+    if (r >= 0.25 * 1.30 && r <= 0.9 * 1.30) {
+      break;
+    }
+  }
+  tr.duration = std::round(rng.uniform(2.0, 5.0) / 0.1) * 0.1;
+  TaskPose start;
+  start.position = w_a;
+  tr.line = StraightLineTrajectory<2>(start, w_b, tr.duration);
+  tr.node_count = static_cast<int>(std::lround(tr.duration / 0.1)) + 1;
+  return tr;
+}
+
+double b1_executed_cost(const B1Trajectory& tr, const std::vector<Eigen::Vector4d>& u_nodes)
+{
+  constexpr auto model = models::planar4();
+  ExecutedMotion<models::Planar4, IkLevel::velocity, B1Objective> motion(model, b1_objective(), PkcSettings{},
+                                                                          tr.q_start, 1e-3);
+  const int steps = static_cast<int>(std::lround(tr.duration / 1e-3));
+  for (int k = 0; k < steps; ++k) {
+    const double t = k * 1e-3;
+    Eigen::Vector4d u = Eigen::Vector4d::Zero();
+    if (!u_nodes.empty()) {
+      const double s = t / 0.1;  // seed eq. (11a)
+      const int i = std::min(static_cast<int>(s), static_cast<int>(u_nodes.size()) - 2);
+      const double a = s - i;
+      u = (1.0 - a) * u_nodes[static_cast<std::size_t>(i)] + a * u_nodes[static_cast<std::size_t>(i + 1)];
+    }
+    if (!motion.step(tr.line.at(t), u)) {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  return motion.cost();
+}
+
+std::string run_b1_random_trajectories(const BenchOptions& options)
+{
+  const std::vector<B1Method> methods = b1_methods(options);
+  struct Row {
+    std::vector<double> improvement;
+    std::vector<double> t_rel;
+    std::vector<double> iterations;
+    int wins = 0;
+    int failures = 0;
+  };
+  std::vector<Row> rows(methods.size());
+  std::vector<double> idx;
+  std::vector<std::vector<double>> impr_cols(methods.size());
+  std::vector<std::vector<double>> trel_cols(methods.size());
+  for (int seed : options.b1_seeds) {
+    const B1Trajectory tr = b1_trajectory(seed);
+    const double L_rmrc = b1_executed_cost(tr, {});
+    idx.push_back(seed);
+    double best_time = 1e300;
+    int best = -1;
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      progress("B1 trajectory " + std::to_string(seed) + " (T = " + format(tr.duration, 1) + " s): " + methods[m].name);
+      const B1Solution sol = methods[m].solve(tr);
+      const double L = b1_executed_cost(tr, sol.u_nodes);
+      const double impr = sol.ok ? (L - L_rmrc) / L_rmrc : std::numeric_limits<double>::quiet_NaN();
+      const double t_rel = sol.seconds / tr.duration;
+      impr_cols[m].push_back(impr);
+      trel_cols[m].push_back(t_rel);
+      if (!sol.ok || !std::isfinite(impr)) {
+        ++rows[m].failures;
+        continue;
+      }
+      rows[m].improvement.push_back(impr);
+      rows[m].t_rel.push_back(t_rel);
+      rows[m].iterations.push_back(sol.iterations);
+      if (methods[m].competes && sol.seconds < best_time) {
+        best_time = sol.seconds;
+        best = static_cast<int>(m);
+      }
+    }
+    if (best >= 0) {
+      ++rows[static_cast<std::size_t>(best)].wins;
+    }
+  }
+  progress_done();
+
+  std::ostringstream md;
+  md << "### B1 — random planar4 trajectories, global solution (seed Table II)\n\n"
+     << options.b1_seeds.size()
+     << " trajectories (SplitMix64 seeds 1000 + i), l = 4 l_Jla + 2 l_Cmf + l_u, no hard limits, "
+        "h_PKC = 0.1 s (21–51 nodes), executed at h_RT = 1 ms and scored against RMRC. "
+        "Seed (MATLAB, i7-9700K): L_impr -23.4 / -23.6 / -23.0 %, T_rel 3.06 / 2.57 / 4.24 "
+        "(collocation / shooting / indirect).\n\n";
+  MarkdownTable t({"method", "L_impr [%] (mean ± std)", "T_rel [-] (mean ± std)", "T_rel median", "iterations (mean)",
+                   "fastest", "failed"});
+  const double n = static_cast<double>(options.b1_seeds.size());
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    const Summary si = summarize(rows[m].improvement);
+    const Summary st = summarize(rows[m].t_rel);
+    const Summary it = summarize(rows[m].iterations);
+    char trel[64];
+    std::snprintf(trel, sizeof trel, "%.2e ± %.1e", st.mean, st.stddev);
+    char trel_med[32];
+    std::snprintf(trel_med, sizeof trel_med, "%.2e", st.median);
+    t.add_row({methods[m].name, format_pm(100 * si.mean, 100 * si.stddev, 1), trel, trel_med, format(it.mean, 1),
+               methods[m].competes ? format(100.0 * rows[m].wins / n, 0) + " %" : "(baseline)",
+               std::to_string(rows[m].failures)});
+  }
+  md << t.str() << "\n";
+  std::vector<std::string> header = {"trajectory"};
+  std::vector<std::vector<double>> cols = {idx};
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    header.push_back(methods[m].id + "_L_impr");
+    cols.push_back(impr_cols[m]);
+    header.push_back(methods[m].id + "_T_rel");
+    cols.push_back(trel_cols[m]);
+  }
+  write_csv(options.output_dir + "/b1_random_trajectories.csv", header, cols);
+  md << "Data: `b1_random_trajectories.csv`.\n\n";
+  std::cout << md.str() << std::flush;
+  return md.str();
+}
+
+}  // namespace pkc::bench

@@ -1,0 +1,102 @@
+// B1 rows for direct collocation (in-house SQP) and the indirect gradient method (conjugate
+// gradients with Armijo steps), both initialised from the ASC solution like shooting.
+
+#include "control/pkc/collocation_problem.hpp"
+#include "control/pkc/indirect_gradient_method.hpp"
+#include "firmware/tools/bench/b1_methods.hpp"
+#include "optim/sqp_solver.hpp"
+
+#include <chrono>
+#include <memory>
+
+namespace pkc::bench {
+namespace {
+
+constexpr auto planar = models::planar4();
+using Collocation =
+    CollocationProblem<models::Planar4, kB1MaxNodes, IkLevel::velocity, kNoLimitRows, false, B1Objective>;
+using Indirect = IndirectGradientMethod<models::Planar4, kB1MaxNodes, IkLevel::velocity, B1Objective>;
+
+double seconds_since(std::chrono::steady_clock::time_point t0)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <typename Horizon>
+void set_up(Horizon& hz, const B1Trajectory& tr)
+{
+  hz.node_count = tr.node_count;
+  hz.h = 0.1;
+  hz.t0 = 0.0;
+  hz.q_initial = tr.q_start;
+  hz.sample(tr.line);
+}
+
+template <typename Vector>
+Vector pack(const std::vector<Eigen::Vector4d>& u)
+{
+  Vector x = Vector::Zero();
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    x.template segment<4>(static_cast<Eigen::Index>(4 * k)) = u[k];
+  }
+  return x;
+}
+
+B1Solution solve_collocation(const B1Trajectory& tr)
+{
+  auto p = std::make_unique<Collocation>(planar, b1_objective(), PkcSettings{});
+  set_up(p->horizon(), tr);
+  optim::SqpSettings s;
+  s.max_iterations = 500;
+  s.max_evaluations = 5000;
+  s.stationarity_tolerance = 1e-6;
+  s.feasibility_tolerance = 1e-9;
+  auto solver = std::make_unique<optim::SqpSolver<Collocation>>(s);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto x0 = std::make_unique<Collocation::X>();
+  const bool guessed = p->initial_guess_from(pack<Collocation::Controls>(b1_asc_guess(tr)), *x0);
+  const optim::SolveStatus status = guessed ? solver->solve(*p, *x0) : optim::SolveStatus::non_finite;
+  B1Solution sol;
+  sol.seconds = seconds_since(t0);
+  sol.ok = status == optim::SolveStatus::converged || status == optim::SolveStatus::iteration_limit;
+  sol.iterations = solver->report().iterations;
+  for (int k = 0; k < tr.node_count; ++k) {
+    sol.u_nodes.push_back(p->control(solver->x(), k));
+  }
+  return sol;
+}
+
+B1Solution solve_indirect(const B1Trajectory& tr)
+{
+  optim::ConjugateGradientSettings s;
+  s.max_iterations = 2000;
+  s.max_evaluations = 20000;
+  s.gradient_tolerance = 1e-6;
+  s.relative_decrease_tolerance = 1e-10;
+  auto method = std::make_unique<Indirect>(planar, b1_objective(), PkcSettings{}, s);
+  set_up(method->horizon(), tr);
+  const auto t0 = std::chrono::steady_clock::now();
+  const optim::SolveStatus status = method->solve(pack<Indirect::U>(b1_asc_guess(tr)));
+  B1Solution sol;
+  sol.seconds = seconds_since(t0);
+  sol.ok = status == optim::SolveStatus::converged || status == optim::SolveStatus::iteration_limit;
+  sol.iterations = method->report().iterations;
+  for (int k = 0; k < tr.node_count; ++k) {
+    sol.u_nodes.push_back(method->control(method->u(), k));
+  }
+  return sol;
+}
+
+}  // namespace
+
+void append_b1_transcriptions(const BenchOptions& options, std::vector<B1Method>& methods)
+{
+  if (options.wants("collocation")) {
+    methods.push_back({"collocation", "collocation, in-house SQP", true, solve_collocation});
+  }
+  if (options.wants("indirect")) {
+    methods.push_back({"indirect", "indirect gradient method (CG + Armijo)", true, solve_indirect});
+  }
+}
+
+}  // namespace pkc::bench

@@ -1,0 +1,197 @@
+// B2 — planar4-obstacle, global mode: analytic gradients against forward differences (seed
+// Table I), for shooting and collocation, with a fixed budget of 5 SQP iterations (as in the seed)
+// and to convergence. Same problem, same start, same solver; only the derivatives differ.
+
+#include "control/pkc/collocation_problem.hpp"
+#include "control/pkc/executed_motion.hpp"
+#include "control/pkc/shooting_problem.hpp"
+#include "firmware/tools/bench/benchmarks.hpp"
+#include "firmware/tools/bench/obstacle_scenario.hpp"
+#include "firmware/tools/bench/report.hpp"
+#include "firmware/tools/bench/statistics.hpp"
+#include "optim/forward_difference_problem.hpp"
+#include "optim/sqp_solver.hpp"
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace pkc::bench {
+namespace {
+
+constexpr auto planar = models::planar4();
+constexpr int kNodes = 39;
+constexpr LimitRows kAllLimits{true, true, true};
+using Shooting = ShootingProblem<models::Planar4, kNodes, IkLevel::velocity, kAllLimits, false, ObstacleObjective>;
+using Collocation = CollocationProblem<models::Planar4, kNodes, IkLevel::velocity, kAllLimits, false, ObstacleObjective>;
+
+struct Outcome {
+  double seconds = 0.0;
+  double objective = 0.0;
+  int iterations = 0;
+  long evaluations = 0;
+  bool feasible = false;
+  std::vector<Eigen::Vector4d> u;
+};
+
+optim::SqpSettings settings(int iterations)
+{
+  optim::SqpSettings s;
+  s.max_iterations = iterations;
+  s.max_evaluations = 100000;
+  s.stationarity_tolerance = 1e-6;
+  s.complementarity_tolerance = 1e-6;
+  s.feasibility_tolerance = 1e-8;
+  return s;
+}
+
+template <typename Problem>
+void set_up(Problem& p, const ObstacleScenario& sc)
+{
+  auto& hz = p.horizon();
+  hz.node_count = kNodes;
+  hz.h = 0.1;
+  hz.t0 = 0.0;
+  hz.q_initial = sc.q0;
+  hz.sample(sc.line);
+}
+
+// The ASC initial guess of the seed: u = -grad l_CA along an Euler rollout.
+std::vector<Eigen::Vector4d> asc_guess(const ObstacleScenario& sc, const ObstacleObjective& objective)
+{
+  std::vector<Eigen::Vector4d> u;
+  Eigen::Vector4d q = sc.q0;
+  ChainEvaluation<4, 2> e;
+  for (int k = 0; k < kNodes; ++k) {
+    evaluate_chain(planar, q, {}, Derivatives::first_order, e);
+    Eigen::Vector4d gq;
+    Eigen::Vector4d gu;
+    objective(planar, e, Eigen::Vector4d::Zero(), 0.1 * k, &gq, &gu);
+    u.push_back(-gq);
+    q += 0.1 * velocity_ik(e, sc.line.at(0.1 * k), u.back(), IkGains{});
+  }
+  return u;
+}
+
+template <typename Problem, typename Wrapped>
+Outcome solve(Problem& problem, Wrapped& solved_problem, const typename Problem::X& x0, int iterations,
+              long* evaluations)
+{
+  auto solver = std::make_unique<optim::SqpSolver<Wrapped>>(settings(iterations));
+  const auto t0 = std::chrono::steady_clock::now();
+  solver->solve(solved_problem, x0);
+  Outcome o;
+  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  o.objective = solver->objective();
+  o.iterations = solver->report().iterations;
+  o.evaluations = evaluations != nullptr ? *evaluations : solver->report().function_evaluations;
+  o.feasible = solver->report().feasibility <= 1e-6;
+  for (int k = 0; k < kNodes; ++k) {
+    o.u.push_back(problem.control(solver->x(), k));
+  }
+  return o;
+}
+
+template <typename Problem>
+std::pair<Outcome, Outcome> analytic_and_fd(const ObstacleScenario& sc, const typename Problem::X& x0, int iterations)
+{
+  const ObstacleObjective objective = sc.objective(1.0);
+  auto analytic = std::make_unique<Problem>(planar, objective, PkcSettings{});
+  set_up(*analytic, sc);
+  const Outcome a = solve(*analytic, *analytic, x0, iterations, nullptr);
+  auto inner = std::make_unique<Problem>(planar, objective, PkcSettings{});
+  set_up(*inner, sc);
+  auto fd = std::make_unique<optim::ForwardDifferenceProblem<Problem>>(*inner);
+  Outcome f = solve(*inner, *fd, x0, iterations, nullptr);
+  f.evaluations = fd->evaluations();
+  return {a, f};
+}
+
+struct MotionFacts {
+  double cost = 0.0;
+  double min_distance = 0.0;
+};
+
+MotionFacts execute(const ObstacleScenario& sc, const std::vector<Eigen::Vector4d>& u_nodes)
+{
+  ExecutedMotion<models::Planar4, IkLevel::velocity, ObstacleObjective> motion(planar, sc.objective(1.0), PkcSettings{},
+                                                                                 sc.q0, 1e-3);
+  MotionFacts facts;
+  facts.min_distance = sc.min_distance(sc.q0);
+  for (int k = 0; k < 3800; ++k) {
+    const double t = k * 1e-3;
+    Eigen::Vector4d u = Eigen::Vector4d::Zero();
+    if (!u_nodes.empty()) {
+      const double s = t / 0.1;
+      const int i = std::min(static_cast<int>(s), kNodes - 2);
+      u = u_nodes[static_cast<std::size_t>(i)] + (s - i) * (u_nodes[static_cast<std::size_t>(i + 1)] - u_nodes[static_cast<std::size_t>(i)]);
+    }
+    motion.step(sc.line.at(t), u);
+    facts.min_distance = std::min(facts.min_distance, sc.min_distance(motion.q()));
+  }
+  facts.cost = motion.cost();
+  return facts;
+}
+
+}  // namespace
+
+std::string run_b2_obstacle_gradients(const BenchOptions& options)
+{
+  const ObstacleScenario sc;
+  const ObstacleObjective objective = sc.objective(1.0);
+  const auto guess = asc_guess(sc, objective);
+  Shooting::X xs = Shooting::X::Zero();
+  for (int k = 0; k < kNodes; ++k) {
+    xs.segment<4>(4 * k) = guess[static_cast<std::size_t>(k)];
+  }
+  auto colloc_for_guess = std::make_unique<Collocation>(planar, objective, PkcSettings{});
+  set_up(*colloc_for_guess, sc);
+  auto xc = std::make_unique<Collocation::X>();
+  colloc_for_guess->initial_guess_from(xs, *xc);
+
+  struct Row {
+    std::string method;
+    std::string budget;
+    Outcome analytic;
+    Outcome fd;
+  };
+  std::vector<Row> rows;
+  for (const int iterations : {5, 500}) {
+    const std::string budget = iterations == 5 ? "5 iterations" : "to convergence";
+    if (options.wants("shooting")) {
+      progress("B2 shooting, " + budget);
+      auto [a, f] = analytic_and_fd<Shooting>(sc, xs, iterations);
+      rows.push_back({"shooting", budget, a, f});
+    }
+    if (options.wants("collocation")) {
+      progress("B2 collocation, " + budget);
+      auto [a, f] = analytic_and_fd<Collocation>(sc, *xc, iterations);
+      rows.push_back({"collocation", budget, a, f});
+    }
+  }
+  progress_done();
+  const MotionFacts rmrc = execute(sc, {});
+  std::ostringstream md;
+  md << "### B2 — planar4-obstacle, analytic vs forward-difference gradients (seed Table I)\n\n"
+        "Global mode, 39 nodes, l = 20 l_CA + l_u, position, velocity and acceleration limits, in-house SQP, "
+        "ASC initial guess. Seed (MATLAB): shooting 10.96 s vs 691.01 s (63x), collocation 20.57 s vs 1366.20 s "
+        "(66x), 5 iterations.\n\n";
+  MarkdownTable t({"method", "budget", "analytic [s]", "forward diff. [s]", "ratio", "iterations (a / fd)",
+                   "objective (a / fd)", "executed min distance [m] (a)"});
+  for (const auto& r : rows) {
+    const MotionFacts m = execute(sc, r.analytic.u);
+    char obj[96];
+    std::snprintf(obj, sizeof obj, "%.5g / %.5g", r.analytic.objective, r.fd.objective);
+    t.add_row({r.method, r.budget, format(r.analytic.seconds, 4), format(r.fd.seconds, 4),
+               format(r.fd.seconds / r.analytic.seconds, 1) + "x",
+               std::to_string(r.analytic.iterations) + " / " + std::to_string(r.fd.iterations), obj,
+               format(m.min_distance, 3)});
+  }
+  md << t.str() << "\nRMRC on the same scenario: minimum link-obstacle distance " << format(rmrc.min_distance, 3)
+     << " m (scenarios.md: -0.120 m).\n\n";
+  std::cout << md.str() << std::flush;
+  return md.str();
+}
+
+}  // namespace pkc::bench

@@ -1,0 +1,566 @@
+#pragma once
+// Dense strictly convex QP by the dual active-set method of Goldfarb & Idnani (1983),
+// "A numerically stable dual method for solving strictly convex quadratic programs",
+// Math. Programming 27:1-33:
+//
+//   min_d  1/2 d^T H d + g^T d   s.t.  Ae d + ce = 0,  Ai d + ci <= 0,  lower <= d <= upper.
+//
+// It works on J = L^{-T} Q (H = L L^T) and the triangular R of the active normals, both updated
+// by Givens rotations, so adding or dropping a constraint costs O(n^2). Bounds are handled as
+// unit normals without forming them. An optional elastic variable delta in [0, 1] relaxes
+// inconsistent linearisations as in Kraft's SLSQP (DFVLR-FB 88-28, 1988): the constraints
+// become Ae d + (1 - delta) ce = 0 and Ai d + (1 - delta) max(ci, 0) + min(ci, 0) <= 0, and
+// delta^2 is penalised, so d = 0, delta = 1 is always feasible.
+
+#include "optim/linalg/cholesky.hpp"
+#include "optim/types.hpp"
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace pkc::optim {
+
+enum class QpStatus { solved, infeasible, iteration_limit, not_positive_definite };
+
+// The data of one QP, by reference; the caller owns every buffer.
+template <int n, int me, int mi>
+struct QpProblem {
+  const Vector<n>& g;
+  const Matrix<me, n>& Ae;
+  const Vector<me>& ce;
+  const Matrix<mi, n>& Ai;
+  const Vector<mi>& ci;
+  const Vector<n>& lower;  // -infinity / +infinity for absent bounds
+  const Vector<n>& upper;
+};
+
+struct QpOptions {
+  bool warm_start = false;        // add the previous solve's active set first
+  bool elastic = false;           // relax the constraints with delta (see the header comment)
+  double elastic_penalty = 1e6;   // weight of delta^2 / 2
+  double violation_tolerance = 1e-12;  // relative to 1 + |right-hand side|
+  int max_iterations = 1000;      // active-set changes
+};
+
+template <int n, int me, int mi>
+class DualActiveSetQp {
+public:
+  static constexpr int nv = n + 1;  // the variables d plus the elastic variable delta
+
+  // Factors H and keeps L^{-T}; false when H is not positive definite to working precision.
+  [[nodiscard]] bool set_hessian(const Matrix<n, n>& H)
+  {
+    // J_ is free between solves: it holds the factor L while J0_ = L^{-T} is formed.
+    auto L = J_.template topLeftCorner<n, n>();
+    L = H;
+    if (!linalg::cholesky_factor(L)) {
+      return false;
+    }
+    linalg::cholesky_inverse_transpose(L, J0_);
+    has_hessian_ = true;
+    return true;
+  }
+
+  // Forget the active set remembered for warm starts.
+  void clear_warm_start() { warm_count_ = 0; }
+
+  [[nodiscard]] QpStatus solve(const QpProblem<n, me, mi>& p, const QpOptions& options)
+  {
+    if (!has_hessian_) {
+      return QpStatus::not_positive_definite;
+    }
+    options_ = options;
+    nva_ = options.elastic ? nv : n;
+    iterations_ = 0;
+    warm_accepted_ = false;
+    compute_elastic_column(p);
+    bool warm = options.warm_start && warm_count_ > 0;
+    QpStatus status = run(p, warm);
+    if (status == QpStatus::solved && warm && !warm_accepted_) {
+      status = run(p, false);
+    }
+    if (status == QpStatus::solved) {
+      extract();
+    }
+    return status;
+  }
+
+  const Vector<n>& d() const { return d_; }
+  double delta() const { return nva_ == nv ? x_(n) : 0.0; }
+  // Multipliers with H d + g + Ae^T lambda + Ai^T mu + z = 0, mu >= 0, z = z_upper - z_lower.
+  const Vector<me>& lambda() const { return lambda_; }
+  const Vector<mi>& mu() const { return mu_; }
+  const Vector<n>& z() const { return z_bounds_; }
+  int iterations() const { return iterations_; }
+  int active_count() const { return q_; }
+  // True when the last solve started from the remembered active set (it was dual feasible).
+  bool warm_start_accepted() const { return warm_accepted_; }
+
+private:
+  static constexpr int first_inequality = me;
+  static constexpr int first_lower = me + mi;
+  static constexpr int first_upper = me + mi + nv;
+  static constexpr int num_ids = me + mi + 2 * nv;
+  static constexpr double inf = std::numeric_limits<double>::infinity();
+  // A new normal whose component outside the active span is this small relative to its length
+  // is treated as linearly dependent on the active normals.
+  static constexpr double dependency_ratio = 1e-10;
+
+  enum class AddResult { added, dependent, infeasible, iteration_limit };
+
+  bool is_equality(int id) const { return id < first_inequality; }
+
+  void compute_elastic_column(const QpProblem<n, me, mi>& p)
+  {
+    for (int i = 0; i < me; ++i) {
+      elastic_eq_(i) = -p.ce(i);
+    }
+    for (int i = 0; i < mi; ++i) {
+      elastic_in_(i) = p.ci(i) > 0.0 ? p.ci(i) : 0.0;
+    }
+  }
+
+  // Constraint id as n^T x >= b (or = b): its right-hand side b.
+  double rhs(const QpProblem<n, me, mi>& p, int id) const
+  {
+    if (id < first_inequality) {
+      return -p.ce(id);
+    }
+    if (id < first_lower) {
+      return p.ci(id - first_inequality);
+    }
+    if (id < first_upper) {
+      const int j = id - first_lower;
+      return j < n ? p.lower(j) : 0.0;
+    }
+    const int j = id - first_upper;
+    return j < n ? -p.upper(j) : -1.0;
+  }
+
+  // n^T v for constraint id over the active dimension.
+  double normal_dot(const QpProblem<n, me, mi>& p, int id, const Vector<nv>& v) const
+  {
+    if (id >= first_lower) {
+      return id < first_upper ? v(id - first_lower) : -v(id - first_upper);
+    }
+    double s = 0.0;
+    if (id < first_inequality) {
+      for (int k = 0; k < n; ++k) {
+        s += p.Ae(id, k) * v(k);
+      }
+      if (nva_ == nv) {
+        s += elastic_eq_(id) * v(n);
+      }
+      return s;
+    }
+    const int i = id - first_inequality;
+    for (int k = 0; k < n; ++k) {
+      s -= p.Ai(i, k) * v(k);
+    }
+    if (nva_ == nv) {
+      s += elastic_in_(i) * v(n);
+    }
+    return s;
+  }
+
+  // dvec_ = J^T (sign n_id).
+  void compute_dvec(const QpProblem<n, me, mi>& p, int id, double sign)
+  {
+    if (id >= first_lower) {
+      const int j = id < first_upper ? id - first_lower : id - first_upper;
+      const double s = id < first_upper ? sign : -sign;
+      for (int k = 0; k < nva_; ++k) {
+        dvec_(k) = s * J_(j, k);
+      }
+      return;
+    }
+    if (id < first_inequality) {
+      for (int k = 0; k < n; ++k) {
+        normal_(k) = sign * p.Ae(id, k);
+      }
+      normal_(n) = sign * elastic_eq_(id);
+    } else {
+      const int i = id - first_inequality;
+      for (int k = 0; k < n; ++k) {
+        normal_(k) = -sign * p.Ai(i, k);
+      }
+      normal_(n) = sign * elastic_in_(i);
+    }
+    for (int k = 0; k < nva_; ++k) {
+      const double* Jk = J_.data() + k * nv;
+      double s = 0.0;
+      for (int i = 0; i < nva_; ++i) {
+        s += Jk[i] * normal_(i);
+      }
+      dvec_(k) = s;
+    }
+  }
+
+  QpStatus run(const QpProblem<n, me, mi>& p, bool warm)
+  {
+    // Unconstrained minimum x = -H^{-1} a = -J J^T a, with a = (g, 0).
+    for (int j = 0; j < nv; ++j) {
+      for (int i = 0; i < nv; ++i) {
+        J_(i, j) = (i < n && j < n) ? J0_(i, j) : 0.0;
+      }
+    }
+    if (nva_ == nv) {
+      J_(n, n) = 1.0 / std::sqrt(options_.elastic_penalty);
+    }
+    for (int k = 0; k < nva_; ++k) {
+      double s = 0.0;
+      for (int i = 0; i < n; ++i) {
+        s += J_(i, k) * p.g(i);
+      }
+      dvec_(k) = s;
+    }
+    x_.setZero();
+    for (int k = 0; k < nva_; ++k) {
+      const double* Jk = J_.data() + k * nv;
+      for (int i = 0; i < nva_; ++i) {
+        x_(i) -= Jk[i] * dvec_(k);
+      }
+    }
+    q_ = 0;
+    active_flag_.fill(false);
+
+    for (int id = 0; id < me; ++id) {
+      const double s = normal_dot(p, id, x_) - rhs(p, id);
+      const AddResult r = add_constraint(p, id, s > 0.0 ? -1.0 : 1.0, false);
+      if (r == AddResult::dependent) {
+        // A dependent equality is consistent only if the active ones already satisfy it.
+        if (std::abs(normal_dot(p, id, x_) - rhs(p, id)) > tolerance(p, id)) {
+          return QpStatus::infeasible;
+        }
+      } else if (r != AddResult::added) {
+        return r == AddResult::infeasible ? QpStatus::infeasible : QpStatus::iteration_limit;
+      }
+    }
+
+    if (warm) {
+      // Solve on the remembered active set as if it were equalities; the start is a valid
+      // Goldfarb-Idnani S-pair only if every inequality multiplier comes out non-negative.
+      for (int w = 0; w < warm_count_; ++w) {
+        const int id = warm_ids_[static_cast<std::size_t>(w)];
+        if (id >= first_lower && (id - first_lower) % nv == n && nva_ != nv) {
+          continue;
+        }
+        if (!bound_is_finite(p, id)) {
+          continue;
+        }
+        const AddResult r = add_constraint(p, id, 1.0, true);
+        if (r == AddResult::iteration_limit) {
+          return QpStatus::iteration_limit;
+        }
+      }
+      for (int k = 0; k < q_; ++k) {
+        if (!is_equality(active_[static_cast<std::size_t>(k)]) && u_[static_cast<std::size_t>(k)] < 0.0) {
+          return QpStatus::solved;  // caller restarts cold: warm_accepted_ stays false
+        }
+      }
+      warm_accepted_ = true;
+    }
+
+    for (;;) {
+      int worst = -1;
+      double worst_slack = 0.0;
+      compute_inequality_slacks(p);
+      for (int i = 0; i < mi; ++i) {
+        const int id = first_inequality + i;
+        if (!active_flag_[static_cast<std::size_t>(id)] && slack_(i) < -tolerance(p, id) &&
+            slack_(i) < worst_slack) {
+          worst = id;
+          worst_slack = slack_(i);
+        }
+      }
+      for (int j = 0; j < nva_; ++j) {
+        const double lo = j < n ? p.lower(j) : 0.0;
+        const double hi = j < n ? p.upper(j) : 1.0;
+        const int lo_id = first_lower + j;
+        const int hi_id = first_upper + j;
+        if (lo > -inf && !active_flag_[static_cast<std::size_t>(lo_id)]) {
+          const double s = x_(j) - lo;
+          if (s < -tolerance(p, lo_id) && s < worst_slack) {
+            worst = lo_id;
+            worst_slack = s;
+          }
+        }
+        if (hi < inf && !active_flag_[static_cast<std::size_t>(hi_id)]) {
+          const double s = hi - x_(j);
+          if (s < -tolerance(p, hi_id) && s < worst_slack) {
+            worst = hi_id;
+            worst_slack = s;
+          }
+        }
+      }
+      if (worst < 0) {
+        return QpStatus::solved;
+      }
+      const AddResult r = add_constraint(p, worst, 1.0, false);
+      if (r == AddResult::dependent || r == AddResult::infeasible) {
+        return QpStatus::infeasible;
+      }
+      if (r == AddResult::iteration_limit) {
+        return QpStatus::iteration_limit;
+      }
+    }
+  }
+
+  bool bound_is_finite(const QpProblem<n, me, mi>& p, int id) const
+  {
+    if (id < first_lower) {
+      return true;
+    }
+    const int j = id < first_upper ? id - first_lower : id - first_upper;
+    if (j == n) {
+      return true;
+    }
+    return id < first_upper ? p.lower(j) > -inf : p.upper(j) < inf;
+  }
+
+  double tolerance(const QpProblem<n, me, mi>& p, int id) const
+  {
+    return options_.violation_tolerance * (1.0 + std::abs(rhs(p, id)));
+  }
+
+  void compute_inequality_slacks(const QpProblem<n, me, mi>& p)
+  {
+    // s = -(Ai d) + max(ci, 0) delta - ci, column by column for contiguous access.
+    for (int i = 0; i < mi; ++i) {
+      slack_(i) = -p.ci(i);
+    }
+    for (int k = 0; k < n; ++k) {
+      const double* a = p.Ai.data() + static_cast<Eigen::Index>(k) * mi;
+      const double xk = x_(k);
+      for (int i = 0; i < mi; ++i) {
+        slack_(i) -= a[i] * xk;
+      }
+    }
+    if (nva_ == nv) {
+      for (int i = 0; i < mi; ++i) {
+        slack_(i) += elastic_in_(i) * x_(n);
+      }
+    }
+  }
+
+  // Goldfarb-Idnani steps 2a-2c for constraint id (normal scaled by sign): primal and dual
+  // steps, dropping blocking active inequalities, until id is active. forced adds it at the
+  // full step whatever the sign of the multipliers (warm start).
+  AddResult add_constraint(const QpProblem<n, me, mi>& p, int id, double sign, bool forced)
+  {
+    double u_new = 0.0;
+    for (;;) {
+      if (++iterations_ > options_.max_iterations) {
+        return AddResult::iteration_limit;
+      }
+      compute_dvec(p, id, sign);
+      // z = J2 d2 (primal direction), r = R^{-1} d1 (change of the active multipliers).
+      direction_.setZero();
+      double d2_norm2 = 0.0;
+      double d_norm2 = 0.0;
+      for (int k = 0; k < nva_; ++k) {
+        d_norm2 += dvec_(k) * dvec_(k);
+      }
+      for (int k = q_; k < nva_; ++k) {
+        const double dk = dvec_(k);
+        d2_norm2 += dk * dk;
+        const double* Jk = J_.data() + k * nv;
+        for (int i = 0; i < nva_; ++i) {
+          direction_(i) += Jk[i] * dk;
+        }
+      }
+      for (int k = 0; k < q_; ++k) {
+        r_(k) = dvec_(k);
+      }
+      for (int i = q_ - 1; i >= 0; --i) {
+        r_(i) /= R_(i, i);
+        for (int k = 0; k < i; ++k) {
+          r_(k) -= R_(k, i) * r_(i);
+        }
+      }
+
+      double t1 = inf;
+      int drop = -1;
+      if (!forced) {
+        for (int k = 0; k < q_; ++k) {
+          if (!is_equality(active_[static_cast<std::size_t>(k)]) && r_(k) > 0.0) {
+            const double ratio = u_[static_cast<std::size_t>(k)] / r_(k);
+            if (ratio < t1) {
+              t1 = ratio;
+              drop = k;
+            }
+          }
+        }
+      }
+      const bool dependent = d2_norm2 <= dependency_ratio * dependency_ratio * d_norm2 || d_norm2 == 0.0;
+      const double slack = sign * (normal_dot(p, id, x_) - rhs(p, id));
+      const double t2 = dependent ? inf : -slack / d2_norm2;
+      if (forced) {
+        if (dependent) {
+          return AddResult::dependent;
+        }
+      } else if (dependent && drop < 0) {
+        return AddResult::infeasible;
+      }
+      const double t = forced ? t2 : (t1 < t2 ? t1 : t2);
+
+      if (!dependent) {
+        for (int i = 0; i < nva_; ++i) {
+          x_(i) += t * direction_(i);
+        }
+      }
+      for (int k = 0; k < q_; ++k) {
+        u_[static_cast<std::size_t>(k)] -= t * r_(k);
+      }
+      u_new += t;
+      if (!dependent && (forced || t2 <= t1)) {
+        append_active(id, sign, u_new);
+        return AddResult::added;
+      }
+      drop_active(drop);
+    }
+  }
+
+  // Rotates dvec_(q..) onto dvec_(q) (columns of J alike) and appends it as column q of R.
+  void append_active(int id, double sign, double u)
+  {
+    for (int j = nva_ - 1; j > q_; --j) {
+      const double a = dvec_(j - 1);
+      const double b = dvec_(j);
+      if (b == 0.0) {
+        continue;
+      }
+      const double h = std::hypot(a, b);
+      const double c = a / h;
+      const double s = b / h;
+      dvec_(j - 1) = h;
+      dvec_(j) = 0.0;
+      double* Ja = J_.data() + (j - 1) * nv;
+      double* Jb = J_.data() + j * nv;
+      for (int i = 0; i < nva_; ++i) {
+        const double ja = Ja[i];
+        const double jb = Jb[i];
+        Ja[i] = c * ja + s * jb;
+        Jb[i] = -s * ja + c * jb;
+      }
+    }
+    for (int i = 0; i <= q_; ++i) {
+      R_(i, q_) = dvec_(i);
+    }
+    const auto k = static_cast<std::size_t>(q_);
+    active_[k] = id;
+    sign_[k] = sign;
+    u_[k] = u;
+    active_flag_[static_cast<std::size_t>(id)] = true;
+    ++q_;
+  }
+
+  // Removes active entry k: shifts R's columns left, restores triangularity by Givens on rows.
+  void drop_active(int k)
+  {
+    active_flag_[static_cast<std::size_t>(active_[static_cast<std::size_t>(k)])] = false;
+    for (int j = k; j < q_ - 1; ++j) {
+      const auto jj = static_cast<std::size_t>(j);
+      active_[jj] = active_[jj + 1];
+      sign_[jj] = sign_[jj + 1];
+      u_[jj] = u_[jj + 1];
+      for (int i = 0; i <= j + 1; ++i) {
+        R_(i, j) = R_(i, j + 1);
+      }
+    }
+    --q_;
+    for (int j = k; j < q_; ++j) {
+      const double a = R_(j, j);
+      const double b = R_(j + 1, j);
+      if (b == 0.0) {
+        continue;
+      }
+      const double h = std::hypot(a, b);
+      const double c = a / h;
+      const double s = b / h;
+      R_(j, j) = h;
+      R_(j + 1, j) = 0.0;
+      for (int col = j + 1; col < q_; ++col) {
+        const double ra = R_(j, col);
+        const double rb = R_(j + 1, col);
+        R_(j, col) = c * ra + s * rb;
+        R_(j + 1, col) = -s * ra + c * rb;
+      }
+      double* Ja = J_.data() + j * nv;
+      double* Jb = J_.data() + (j + 1) * nv;
+      for (int i = 0; i < nva_; ++i) {
+        const double ja = Ja[i];
+        const double jb = Jb[i];
+        Ja[i] = c * ja + s * jb;
+        Jb[i] = -s * ja + c * jb;
+      }
+    }
+  }
+
+  // Multipliers in the caller's signs; the active set is remembered unless the QP was relaxed.
+  void extract()
+  {
+    d_ = x_.template head<n>();
+    lambda_.setZero();
+    mu_.setZero();
+    z_bounds_.setZero();
+    if (nva_ == n) {
+      warm_count_ = 0;
+    }
+    for (int k = 0; k < q_; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      const int id = active_[kk];
+      const double u = u_[kk];
+      if (id < first_inequality) {
+        lambda_(id) = -sign_[kk] * u;
+        continue;
+      }
+      if (id < first_lower) {
+        mu_(id - first_inequality) = u;
+      } else if (id < first_upper) {
+        if (id - first_lower < n) {
+          z_bounds_(id - first_lower) -= u;
+        }
+      } else if (id - first_upper < n) {
+        z_bounds_(id - first_upper) += u;
+      }
+      const bool elastic_bound = id >= first_lower && (id - first_lower) % nv == n;
+      if (nva_ == n && !elastic_bound) {
+        warm_ids_[static_cast<std::size_t>(warm_count_++)] = id;
+      }
+    }
+  }
+
+  QpOptions options_{};
+  bool has_hessian_ = false;
+  int nva_ = n;
+  int q_ = 0;
+  int iterations_ = 0;
+  bool warm_accepted_ = false;
+  int warm_count_ = 0;
+
+  Matrix<n, n> J0_;
+  Matrix<nv, nv> J_;
+  Matrix<nv, nv> R_;
+  Vector<nv> x_;
+  Vector<nv> dvec_;
+  Vector<nv> direction_;
+  Vector<nv> r_;
+  Vector<nv> normal_;
+  Vector<mi> slack_;
+  Vector<me> elastic_eq_;
+  Vector<mi> elastic_in_;
+  std::array<int, nv> active_{};
+  std::array<double, nv> sign_{};
+  std::array<double, nv> u_{};
+  std::array<int, nv> warm_ids_{};
+  std::array<bool, num_ids> active_flag_{};
+
+  Vector<n> d_;
+  Vector<me> lambda_;
+  Vector<mi> mu_;
+  Vector<n> z_bounds_;
+};
+
+}  // namespace pkc::optim

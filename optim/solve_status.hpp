@@ -1,0 +1,18 @@
+#pragma once
+// Outcome of an SQP solve or of one budgeted slice of it.
+
+namespace pkc::optim {
+
+enum class SolveStatus {
+  converged,           // scaled KKT residuals below the tolerances of SqpSettings
+  iteration_limit,     // SqpSettings::max_iterations SQP iterations done without converging
+  budget_reached,      // SqpSettings::max_evaluations function evaluations used up
+  infeasible,          // the linearised constraints stay inconsistent even after relaxation
+  line_search_failed,  // no step length gave sufficient decrease of the merit function
+  non_finite,          // the problem could not be evaluated (or returned NaN/Inf) where it must
+  running,             // step() used its slice of iterations; call step() again to continue
+};
+
+[[nodiscard]] constexpr bool is_terminal(SolveStatus status) { return status != SolveStatus::running; }
+
+}  // namespace pkc::optim

@@ -1,0 +1,21 @@
+#pragma once
+// Counters and residuals of the current (or last) SQP solve.
+
+namespace pkc::optim {
+
+struct SqpReport {
+  int iterations = 0;
+  int function_evaluations = 0;
+  int gradient_evaluations = 0;
+  int qp_iterations = 0;            // active-set changes summed over every QP solved
+  int elastic_iterations = 0;       // SQP iterations whose QP had to be relaxed
+  int second_order_corrections = 0; // corrections accepted by the line search
+  int warm_qp_starts = 0;           // QPs started from the previous active set and accepted
+  double stationarity = 0.0;        // residuals of the last KKT check, as in SqpSettings
+  double feasibility = 0.0;
+  double complementarity = 0.0;
+  bool has_feasible_iterate = false;  // best_feasible_* valid (feasibility <= tolerance)
+  double best_feasible_objective = 0.0;
+};
+
+}  // namespace pkc::optim

@@ -1,0 +1,656 @@
+#pragma once
+// Fixed-size SQP for   min f(x)  s.t.  c(x) = 0,  g(x) <= 0 (seed eq. 4c),  lower <= x <= upper.
+//
+// Each iteration solves the QP of the damped-BFGS model (DualActiveSetQp, warm-started from
+// the previous active set, relaxed when the linearisation is inconsistent) and globalises with
+// the L1 exact-penalty merit and Armijo backtracking, trying a second-order correction when
+// the full step is rejected (Maratos effect). Problems with neither constraints nor finite
+// bounds take BFGS steps with a strong-Wolfe line search instead. All buffers are members:
+// place the solver in static storage. Evaluations are counted against SqpSettings budgets.
+//
+// A problem type P provides
+//   static constexpr int num_variables, num_equality, num_inequality;
+//   void bounds(Vector<nx>& lower, Vector<nx>& upper) const;   (+-infinity allowed)
+//   bool evaluate_functions(const Vector<nx>& x, double& f, Vector<ne>& c, Vector<ni>& g);
+//   bool evaluate_gradients(const Vector<nx>& x, Vector<nx>& grad_f, Matrix<ne, nx>& dc,
+//                           Matrix<ni, nx>& dg);
+// evaluate_gradients is only called right after evaluate_functions at the same x; false from
+// either means the point could not be evaluated.
+
+#include "optim/qp/dual_active_set_qp.hpp"
+#include "optim/quasi_newton/damped_bfgs.hpp"
+#include "optim/solve_status.hpp"
+#include "optim/sqp_report.hpp"
+#include "optim/sqp_settings.hpp"
+#include "optim/types.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pkc::optim {
+
+template <typename P>
+class SqpSolver {
+public:
+  static constexpr int nx = P::num_variables;
+  static constexpr int ne = P::num_equality;
+  static constexpr int ni = P::num_inequality;
+  static_assert(nx > 0, "an NLP needs at least one variable");
+  static_assert(ne >= 0 && ni >= 0, "constraint counts are sizes");
+
+  explicit SqpSolver(const SqpSettings& settings) : settings_(settings) {}
+
+  // Cold start: identity Hessian, no remembered active set.
+  void start(P& problem, const Vector<nx>& x0)
+  {
+    B_.setIdentity();
+    hessian_scaled_ = false;
+    qp_.clear_warm_start();
+    begin(problem, x0);
+  }
+
+  // Keeps the BFGS Hessian and the QP active set of the previous solve (receding horizon).
+  void start_warm(P& problem, const Vector<nx>& x0) { begin(problem, x0); }
+
+  // Runs up to max_iterations SQP iterations; running means "call again to continue".
+  SolveStatus step(P& problem, int max_iterations)
+  {
+    for (int k = 0; k < max_iterations && status_ == SolveStatus::running; ++k) {
+      status_ = iterate(problem);
+    }
+    return status_;
+  }
+
+  SolveStatus solve(P& problem, const Vector<nx>& x0)
+  {
+    start(problem, x0);
+    while (status_ == SolveStatus::running) {
+      step(problem, settings_.max_iterations);
+    }
+    return status_;
+  }
+
+  const Vector<nx>& x() const { return x_; }
+  double objective() const { return f_; }
+  const SqpReport& report() const { return report_; }
+  SolveStatus status() const { return status_; }
+  // Lowest-objective iterate whose feasibility met the tolerance (report().has_feasible_iterate).
+  const Vector<nx>& best_feasible_x() const { return best_x_; }
+  // Multipliers of the last QP: grad f + dc^T lambda + dg^T mu + z = 0 at a KKT point.
+  const Vector<ne>& lambda() const { return lambda_; }
+  const Vector<ni>& mu() const { return mu_; }
+  const Vector<nx>& bound_multipliers() const { return z_; }
+
+private:
+  static constexpr double inf = std::numeric_limits<double>::infinity();
+  enum class Evaluation { ok, failed, budget };
+
+  void begin(P& problem, const Vector<nx>& x0)
+  {
+    report_ = SqpReport{};
+    status_ = SolveStatus::running;
+    hessian_reset_ = false;
+    penalty_eq_.setZero();
+    penalty_in_.setZero();
+    lambda_.setZero();
+    mu_.setZero();
+    z_.setZero();
+    problem.bounds(lower_, upper_);
+    unconstrained_ = ne == 0 && ni == 0;
+    for (int j = 0; j < nx; ++j) {
+      unconstrained_ = unconstrained_ && lower_(j) == -inf && upper_(j) == inf;
+    }
+    project(x0, x_);
+    const Evaluation e = evaluate(problem, x_, f_, c_, g_);
+    if (e != Evaluation::ok) {
+      status_ = e == Evaluation::budget ? SolveStatus::budget_reached : SolveStatus::non_finite;
+      return;
+    }
+    if (!evaluate_derivatives(problem)) {
+      status_ = SolveStatus::non_finite;
+      return;
+    }
+    record_if_best();
+  }
+
+  void project(const Vector<nx>& x, Vector<nx>& out) const
+  {
+    for (int j = 0; j < nx; ++j) {
+      out(j) = std::min(std::max(x(j), lower_(j)), upper_(j));
+    }
+  }
+
+  Evaluation evaluate(P& problem, const Vector<nx>& x, double& f, Vector<ne>& c, Vector<ni>& g)
+  {
+    if (report_.function_evaluations >= settings_.max_evaluations) {
+      return Evaluation::budget;
+    }
+    ++report_.function_evaluations;
+    if (!problem.evaluate_functions(x, f, c, g)) {
+      return Evaluation::failed;
+    }
+    if (!std::isfinite(f) || !c.allFinite() || !g.allFinite()) {
+      return Evaluation::failed;
+    }
+    return Evaluation::ok;
+  }
+
+  bool evaluate_derivatives(P& problem)
+  {
+    ++report_.gradient_evaluations;
+    if (!problem.evaluate_gradients(x_, grad_f_, dc_, dg_)) {
+      return false;
+    }
+    return grad_f_.allFinite() && dc_.allFinite() && dg_.allFinite();
+  }
+
+  double infeasibility(const Vector<ne>& c, const Vector<ni>& g) const
+  {
+    double v = 0.0;
+    for (int i = 0; i < ne; ++i) {
+      v = std::max(v, std::abs(c(i)));
+    }
+    for (int i = 0; i < ni; ++i) {
+      v = std::max(v, g(i));
+    }
+    return v;
+  }
+
+  void record_if_best()
+  {
+    if (infeasibility(c_, g_) <= settings_.feasibility_tolerance &&
+        (!report_.has_feasible_iterate || f_ < report_.best_feasible_objective)) {
+      report_.has_feasible_iterate = true;
+      report_.best_feasible_objective = f_;
+      best_x_ = x_;
+    }
+  }
+
+  // grad f + dc^T lambda + dg^T mu at the current point, into out.
+  void lagrangian_gradient(Vector<nx>& out) const
+  {
+    for (int k = 0; k < nx; ++k) {
+      double s = grad_f_(k);
+      const double* ck = dc_.data() + static_cast<Eigen::Index>(k) * ne;
+      for (int i = 0; i < ne; ++i) {
+        s += ck[i] * lambda_(i);
+      }
+      const double* gk = dg_.data() + static_cast<Eigen::Index>(k) * ni;
+      for (int i = 0; i < ni; ++i) {
+        s += gk[i] * mu_(i);
+      }
+      out(k) = s;
+    }
+  }
+
+  // A d for the constraint Jacobians, into the QP constant buffers: out = values - A d.
+  void subtract_jacobian_step(const Vector<ne>& c_values, const Vector<ni>& g_values)
+  {
+    qp_ce_ = c_values;
+    qp_ci_ = g_values;
+    for (int k = 0; k < nx; ++k) {
+      const double dk = d_(k);
+      const double* ck = dc_.data() + static_cast<Eigen::Index>(k) * ne;
+      for (int i = 0; i < ne; ++i) {
+        qp_ce_(i) -= ck[i] * dk;
+      }
+      const double* gk = dg_.data() + static_cast<Eigen::Index>(k) * ni;
+      for (int i = 0; i < ni; ++i) {
+        qp_ci_(i) -= gk[i] * dk;
+      }
+    }
+  }
+
+  QpOptions qp_options(bool elastic) const
+  {
+    QpOptions o;
+    o.warm_start = true;
+    o.elastic = elastic;
+    o.elastic_penalty = settings_.elastic_penalty;
+    o.max_iterations = settings_.qp_max_iterations_factor * (ne + ni + 2 * nx + 2) + 10;
+    return o;
+  }
+
+  SolveStatus iterate(P& problem)
+  {
+    if (!qp_.set_hessian(B_)) {
+      B_.setIdentity();  // rounding destroyed definiteness: restart the quasi-Newton model
+      if (!qp_.set_hessian(B_)) {
+        return SolveStatus::non_finite;
+      }
+    }
+    for (int j = 0; j < nx; ++j) {
+      qp_lower_(j) = lower_(j) - x_(j);
+      qp_upper_(j) = upper_(j) - x_(j);
+    }
+    const QpProblem<nx, ne, ni> qp{grad_f_, dc_, c_, dg_, g_, qp_lower_, qp_upper_};
+    QpStatus qs = qp_.solve(qp, qp_options(false));
+    report_.qp_iterations += qp_.iterations();
+    delta_ = 0.0;
+    if (qs == QpStatus::solved && qp_.warm_start_accepted()) {
+      ++report_.warm_qp_starts;
+    }
+    if (qs != QpStatus::solved) {
+      qs = qp_.solve(qp, qp_options(true));
+      report_.qp_iterations += qp_.iterations();
+      if (qs != QpStatus::solved || qp_.delta() > settings_.infeasible_delta) {
+        return SolveStatus::infeasible;
+      }
+      delta_ = qp_.delta();
+      ++report_.elastic_iterations;
+    }
+    d_ = qp_.d();
+    lambda_ = qp_.lambda();
+    mu_ = qp_.mu();
+    z_ = qp_.z();
+    if (!d_.allFinite()) {
+      return SolveStatus::non_finite;
+    }
+
+    lagrangian_gradient(grad_lagrangian_);
+    if (delta_ == 0.0) {
+      const Convergence state = check_convergence();
+      if (state == Convergence::kkt) {
+        return SolveStatus::converged;
+      }
+      if (state == Convergence::stalled) {
+        // The model predicts no progress at a non-KKT point: its Hessian is unusable. Start
+        // it afresh once; a second stall means no step of this method can make progress.
+        if (hessian_reset_) {
+          return SolveStatus::line_search_failed;
+        }
+        hessian_reset_ = true;
+        B_.setIdentity();
+        hessian_scaled_ = false;
+        ++report_.iterations;
+        return report_.iterations >= settings_.max_iterations ? SolveStatus::iteration_limit : SolveStatus::running;
+      }
+    }
+    if (report_.iterations >= settings_.max_iterations) {
+      return SolveStatus::iteration_limit;
+    }
+
+    x_previous_ = x_;
+    const SolveStatus ls = unconstrained_ ? wolfe_line_search(problem) : merit_line_search(problem);
+    if (ls != SolveStatus::running) {
+      return ls;
+    }
+    ++report_.iterations;
+    hessian_reset_ = false;
+    update_hessian();
+    record_if_best();
+    return SolveStatus::running;
+  }
+
+  enum class Convergence { no, kkt, stalled };
+
+  // Scaled KKT residuals of SqpSettings at x with the QP multipliers. When the iterate cannot
+  // move in floating point (projected QP step below step_tolerance, or a predicted change of f
+  // below its rounding) the residuals need only be within 1e3 of the tolerances: the rest is
+  // round-off (HS002 stalls at stationarity 1.6e-7 with |grad f^T d| ~ 1e-17). Otherwise stall.
+  Convergence check_convergence()
+  {
+    double stationarity = 0.0;
+    for (int j = 0; j < nx; ++j) {
+      stationarity = std::max(stationarity, std::abs(grad_lagrangian_(j) + z_(j)));
+    }
+    stationarity /= std::max(1.0, grad_f_.template lpNorm<Eigen::Infinity>());
+    const double feasibility = infeasibility(c_, g_);
+    double complementarity = 0.0;
+    for (int i = 0; i < ni; ++i) {
+      complementarity = std::max(complementarity, std::abs(mu_(i) * g_(i)));
+    }
+    for (int j = 0; j < nx; ++j) {
+      const double gap = z_(j) < 0.0 ? x_(j) - lower_(j) : upper_(j) - x_(j);
+      if (z_(j) != 0.0) {
+        complementarity = std::max(complementarity, std::abs(z_(j) * gap));
+      }
+    }
+    complementarity /= std::max(1.0, std::abs(f_));
+    report_.stationarity = stationarity;
+    report_.feasibility = feasibility;
+    report_.complementarity = complementarity;
+    const auto within = [&](double factor) {
+      return stationarity <= factor * settings_.stationarity_tolerance &&
+             feasibility <= factor * settings_.feasibility_tolerance &&
+             complementarity <= factor * settings_.complementarity_tolerance;
+    };
+    if (within(1.0)) {
+      return Convergence::kkt;
+    }
+    // The step as the line search would take it, after projection onto the bounds: the QP may
+    // return components into an active bound at its violation tolerance.
+    double step = 0.0;
+    for (int j = 0; j < nx; ++j) {
+      step = std::max(step, std::abs(std::min(std::max(x_(j) + d_(j), lower_(j)), upper_(j)) - x_(j)));
+    }
+    // The model's predicted change of f, below f's resolution: no line search can see progress.
+    const double predicted = std::abs(grad_f_.dot(d_)) + hessian_quadratic_form(d_);
+    const bool invisible = predicted <= 10.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(f_));
+    if (!invisible && step > settings_.step_tolerance * std::max(1.0, x_.template lpNorm<Eigen::Infinity>())) {
+      return Convergence::no;
+    }
+    return within(1e3) ? Convergence::kkt : Convergence::stalled;
+  }
+
+  // d^T B d by loops (Eigen's large fixed-size products may ask for a heap temporary).
+  double hessian_quadratic_form(const Vector<nx>& v)
+  {
+    Bs_.setZero();
+    for (int k = 0; k < nx; ++k) {
+      const double* Bk = B_.data() + static_cast<Eigen::Index>(k) * nx;
+      for (int i = 0; i < nx; ++i) {
+        Bs_(i) += Bk[i] * v(k);
+      }
+    }
+    return v.dot(Bs_);
+  }
+
+  double merit(double f, const Vector<ne>& c, const Vector<ni>& g) const
+  {
+    double m = f;
+    for (int i = 0; i < ne; ++i) {
+      m += penalty_eq_(i) * std::abs(c(i));
+    }
+    for (int i = 0; i < ni; ++i) {
+      m += penalty_in_(i) * std::max(g(i), 0.0);
+    }
+    return m;
+  }
+
+  void accept_trial()
+  {
+    x_ = x_trial_;
+    f_ = f_trial_;
+    c_ = c_trial_;
+    g_ = g_trial_;
+  }
+
+  // L1 exact-penalty merit with Powell's penalty update and Armijo backtracking.
+  SolveStatus merit_line_search(P& problem)
+  {
+    for (int i = 0; i < ne; ++i) {
+      const double l = std::abs(lambda_(i));
+      penalty_eq_(i) = std::max(l, 0.5 * (penalty_eq_(i) + l));
+    }
+    for (int i = 0; i < ni; ++i) {
+      const double l = mu_(i);
+      penalty_in_(i) = std::max(l, 0.5 * (penalty_in_(i) + l));
+    }
+    const double phi0 = merit(f_, c_, g_);
+    // Directional derivative of the merit along the (possibly relaxed) QP step.
+    double derivative = grad_f_.dot(d_) - (1.0 - delta_) * (merit(0.0, c_, g_));
+    if (!(derivative < 0.0)) {
+      derivative = -hessian_quadratic_form(d_);
+      if (!(derivative < 0.0)) {
+        return SolveStatus::line_search_failed;
+      }
+    }
+
+    double alpha = 1.0;
+    bool tried_correction = !settings_.second_order_correction || (ne + ni) == 0;
+    for (int trial = 0; trial < settings_.max_line_search_trials; ++trial) {
+      for (int j = 0; j < nx; ++j) {
+        x_trial_(j) = x_previous_(j) + alpha * d_(j);
+      }
+      project(x_trial_, x_trial_);
+      const Evaluation e = evaluate(problem, x_trial_, f_trial_, c_trial_, g_trial_);
+      if (e == Evaluation::budget) {
+        return SolveStatus::budget_reached;
+      }
+      const double phi = e == Evaluation::ok ? merit(f_trial_, c_trial_, g_trial_) : inf;
+      if (phi <= phi0 + settings_.armijo * alpha * derivative) {
+        accept_trial();
+        return evaluate_derivatives(problem) ? SolveStatus::running : SolveStatus::non_finite;
+      }
+      if (!tried_correction && e == Evaluation::ok) {
+        tried_correction = true;
+        const SolveStatus soc = second_order_correction(problem, phi0, derivative);
+        if (soc != SolveStatus::line_search_failed) {
+          return soc;
+        }
+      }
+      // Safeguarded quadratic interpolation of the merit along the step.
+      double next = 0.5 * alpha;
+      if (std::isfinite(phi)) {
+        const double curvature = phi - phi0 - derivative * alpha;
+        if (curvature > 0.0) {
+          next = -derivative * alpha * alpha / (2.0 * curvature);
+        }
+      } else {
+        next = 0.25 * alpha;
+      }
+      alpha = std::min(std::max(next, 0.1 * alpha), 0.5 * alpha);
+      if (alpha < settings_.min_step_length) {
+        break;
+      }
+    }
+    return SolveStatus::line_search_failed;
+  }
+
+  // Fletcher's second-order correction: the QP at x with the constraint values of x + d,
+  // c(x + d) - A d; accepted at full length if it passes the Armijo test of the plain step.
+  SolveStatus second_order_correction(P& problem, double phi0, double derivative)
+  {
+    subtract_jacobian_step(c_trial_, g_trial_);
+    const QpProblem<nx, ne, ni> qp{grad_f_, dc_, qp_ce_, dg_, qp_ci_, qp_lower_, qp_upper_};
+    const QpStatus qs = qp_.solve(qp, qp_options(false));
+    report_.qp_iterations += qp_.iterations();
+    if (qs != QpStatus::solved) {
+      return SolveStatus::line_search_failed;
+    }
+    for (int j = 0; j < nx; ++j) {
+      x_trial_(j) = x_previous_(j) + qp_.d()(j);
+    }
+    project(x_trial_, x_trial_);
+    const Evaluation e = evaluate(problem, x_trial_, f_trial_, c_trial_, g_trial_);
+    if (e == Evaluation::budget) {
+      return SolveStatus::budget_reached;
+    }
+    if (e != Evaluation::ok || merit(f_trial_, c_trial_, g_trial_) > phi0 + settings_.armijo * derivative) {
+      return SolveStatus::line_search_failed;
+    }
+    ++report_.second_order_corrections;
+    accept_trial();
+    return evaluate_derivatives(problem) ? SolveStatus::running : SolveStatus::non_finite;
+  }
+
+  // phi(alpha) = f(x + alpha d) and its slope, evaluated with the gradient; false if not finite.
+  Evaluation evaluate_along(P& problem, double alpha, double& phi, double& slope)
+  {
+    for (int j = 0; j < nx; ++j) {
+      x_trial_(j) = x_previous_(j) + alpha * d_(j);
+    }
+    const Evaluation e = evaluate(problem, x_trial_, f_trial_, c_trial_, g_trial_);
+    if (e != Evaluation::ok) {
+      return e;
+    }
+    ++report_.gradient_evaluations;
+    if (!problem.evaluate_gradients(x_trial_, grad_trial_, dc_, dg_) || !grad_trial_.allFinite()) {
+      return Evaluation::failed;
+    }
+    phi = f_trial_;
+    slope = grad_trial_.dot(d_);
+    return Evaluation::ok;
+  }
+
+  // Strong Wolfe line search, Nocedal & Wright (2006) Algorithms 3.5 and 3.6 with bisection
+  // as the zoom's interpolation.
+  SolveStatus wolfe_line_search(P& problem)
+  {
+    const double phi0 = f_;
+    const double slope0 = grad_f_.dot(d_);
+    if (!(slope0 < 0.0)) {
+      return SolveStatus::line_search_failed;
+    }
+    const double c1 = settings_.armijo;
+    const double c2 = settings_.wolfe_curvature;
+    double alpha_prev = 0.0;
+    double phi_prev = phi0;
+    double alpha = 1.0;
+    have_lo_ = false;
+    for (int trial = 0; trial < settings_.max_line_search_trials; ++trial) {
+      double phi = inf;
+      double slope = 0.0;
+      const Evaluation e = evaluate_along(problem, alpha, phi, slope);
+      if (e == Evaluation::budget) {
+        return SolveStatus::budget_reached;
+      }
+      if (e == Evaluation::failed) {
+        phi = inf;
+      }
+      if (phi > phi0 + c1 * alpha * slope0 || (trial > 0 && phi >= phi_prev)) {
+        return zoom(problem, alpha_prev, phi_prev, alpha, phi0, slope0, settings_.max_line_search_trials - trial);
+      }
+      if (std::abs(slope) <= -c2 * slope0) {
+        return accept_wolfe();
+      }
+      remember_lo(alpha, phi);
+      if (slope >= 0.0) {
+        return zoom(problem, alpha, phi, alpha_prev, phi0, slope0, settings_.max_line_search_trials - trial);
+      }
+      alpha_prev = alpha;
+      phi_prev = phi;
+      alpha *= 2.0;
+    }
+    return finish_wolfe();
+  }
+
+  SolveStatus zoom(P& problem, double lo, double phi_lo, double hi, double phi0, double slope0, int trials)
+  {
+    const double c1 = settings_.armijo;
+    const double c2 = settings_.wolfe_curvature;
+    for (int t = 0; t < trials; ++t) {
+      const double alpha = 0.5 * (lo + hi);
+      if (std::abs(hi - lo) < settings_.min_step_length) {
+        break;
+      }
+      double phi = inf;
+      double slope = 0.0;
+      const Evaluation e = evaluate_along(problem, alpha, phi, slope);
+      if (e == Evaluation::budget) {
+        return SolveStatus::budget_reached;
+      }
+      if (e == Evaluation::failed || phi > phi0 + c1 * alpha * slope0 || phi >= phi_lo) {
+        hi = alpha;
+        continue;
+      }
+      if (std::abs(slope) <= -c2 * slope0) {
+        return accept_wolfe();
+      }
+      remember_lo(alpha, phi);
+      if (slope * (hi - lo) >= 0.0) {
+        hi = lo;
+      }
+      lo = alpha;
+      phi_lo = phi;
+    }
+    return finish_wolfe();
+  }
+
+  void remember_lo(double alpha, double phi)
+  {
+    have_lo_ = true;
+    alpha_lo_ = alpha;
+    f_lo_ = phi;
+    grad_lo_ = grad_trial_;
+  }
+
+  SolveStatus accept_wolfe()
+  {
+    x_ = x_trial_;
+    f_ = f_trial_;
+    grad_f_ = grad_trial_;
+    return SolveStatus::running;
+  }
+
+  // No strong-Wolfe point found: keep the best sufficient-decrease point, if any.
+  SolveStatus finish_wolfe()
+  {
+    if (!have_lo_) {
+      return SolveStatus::line_search_failed;
+    }
+    for (int j = 0; j < nx; ++j) {
+      x_(j) = x_previous_(j) + alpha_lo_ * d_(j);
+    }
+    f_ = f_lo_;
+    grad_f_ = grad_lo_;
+    return SolveStatus::running;
+  }
+
+  void update_hessian()
+  {
+    s_ = x_ - x_previous_;
+    lagrangian_gradient(y_);
+    y_ -= grad_lagrangian_;
+    // Variables held at a bound before and after the step sample no curvature the QP can use;
+    // their gradient change (coupling to the moving ones) would inflate B under Powell damping.
+    for (int j = 0; j < nx; ++j) {
+      const bool held = s_(j) == 0.0 && (x_(j) == lower_(j) || x_(j) == upper_(j));
+      if (held) {
+        y_(j) = 0.0;
+      }
+    }
+    if (!hessian_scaled_) {
+      // Shanno-Phua initial scaling B0 = (y^T y / s^T y) I (Nocedal & Wright eq. 6.20).
+      const double sy = s_.dot(y_);
+      if (sy > 0.0) {
+        B_.setIdentity();
+        B_ *= y_.dot(y_) / sy;
+        hessian_scaled_ = true;
+      }
+    }
+    damped_bfgs_update(B_, s_, y_, Bs_, !unconstrained_);
+  }
+
+  SqpSettings settings_;
+  SolveStatus status_ = SolveStatus::running;
+  SqpReport report_;
+  DualActiveSetQp<nx, ne, ni> qp_;
+  Matrix<nx, nx> B_ = Matrix<nx, nx>::Identity();
+  bool hessian_scaled_ = false;
+  bool hessian_reset_ = false;
+  bool unconstrained_ = false;
+  double delta_ = 0.0;
+
+  Vector<nx> lower_;
+  Vector<nx> upper_;
+  Vector<nx> x_;
+  Vector<nx> x_previous_;
+  Vector<nx> x_trial_;
+  Vector<nx> best_x_ = Vector<nx>::Zero();
+  double f_ = 0.0;
+  double f_trial_ = 0.0;
+  Vector<ne> c_;
+  Vector<ne> c_trial_;
+  Vector<ni> g_;
+  Vector<ni> g_trial_;
+  Vector<nx> grad_f_;
+  Vector<nx> grad_trial_;
+  Vector<nx> grad_lagrangian_;
+  Matrix<ne, nx> dc_;
+  Matrix<ni, nx> dg_;
+
+  Vector<nx> d_;
+  Vector<ne> lambda_;
+  Vector<ni> mu_;
+  Vector<nx> z_;
+  Vector<ne> penalty_eq_;
+  Vector<ni> penalty_in_;
+  Vector<nx> qp_lower_;
+  Vector<nx> qp_upper_;
+  Vector<ne> qp_ce_;
+  Vector<ni> qp_ci_;
+
+  Vector<nx> s_;
+  Vector<nx> y_;
+  Vector<nx> Bs_;
+
+  bool have_lo_ = false;
+  double alpha_lo_ = 0.0;
+  double f_lo_ = 0.0;
+  Vector<nx> grad_lo_;
+};
+
+}  // namespace pkc::optim

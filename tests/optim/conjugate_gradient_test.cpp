@@ -1,0 +1,240 @@
+// Nonlinear conjugate gradients: minimisers of published test functions, the conjugacy that
+// makes it faster than steepest descent, termination statuses, and no heap in an iteration.
+
+#include "optim/conjugate_gradient.hpp"
+#include "tests/optim/hs_problems.hpp"
+#include "tests/support/allocation_counter.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace {
+
+using namespace pkc;
+using optim::ConjugateGradient;
+using optim::ConjugateGradientSettings;
+using optim::SolveStatus;
+using optim::Vector;
+
+// An unconstrained problem of the SqpSolver interface seen through the CG interface.
+template <typename P>
+struct Unconstrained {
+  static constexpr int num_variables = P::num_variables;
+  P problem;
+  int value_calls = 0;
+  bool evaluate_value(const Vector<num_variables>& x, double& f)
+  {
+    ++value_calls;
+    Vector<0> c;
+    Vector<0> g;
+    return problem.evaluate_functions(x, f, c, g);
+  }
+  bool evaluate_gradient(const Vector<num_variables>& x, double& f, Vector<num_variables>& grad)
+  {
+    optim::Matrix<0, num_variables> dc;
+    optim::Matrix<0, num_variables> dg;
+    return evaluate_value(x, f) && problem.evaluate_gradients(x, grad, dc, dg);
+  }
+};
+
+// f = 1/2 x^T A x - b^T x with A = diag(1..10^3) rotated: condition number 1e3.
+struct IllConditionedQuadratic {
+  static constexpr int num_variables = 8;
+  Eigen::Matrix<double, 8, 8> A;
+  Vector<8> b;
+  IllConditionedQuadratic()
+  {
+    Eigen::Matrix<double, 8, 8> R = Eigen::Matrix<double, 8, 8>::Zero();
+    for (int i = 0; i < 8; ++i) {
+      for (int j = 0; j < 8; ++j) {
+        R(i, j) = std::sin(1.0 + i + 3.0 * j);  // a fixed, well-mixed basis
+      }
+    }
+    const Eigen::Matrix<double, 8, 8> Q = R.householderQr().householderQ();
+    Vector<8> lambda;
+    for (int i = 0; i < 8; ++i) {
+      lambda(i) = std::pow(10.0, 3.0 * i / 7.0);
+      b(i) = 1.0 + 0.5 * i;
+    }
+    A = Q * lambda.asDiagonal() * Q.transpose();
+  }
+  bool evaluate_value(const Vector<8>& x, double& f)
+  {
+    f = 0.5 * x.dot(A * x) - b.dot(x);
+    return true;
+  }
+  bool evaluate_gradient(const Vector<8>& x, double& f, Vector<8>& grad)
+  {
+    evaluate_value(x, f);
+    grad = A * x - b;
+    return true;
+  }
+};
+
+// -sum log(1 - x_i^2) + sum x_i: undefined outside (-1, 1)^2, so the search must backtrack
+// into the domain. Minimiser per coordinate: 2x / (1 - x^2) = -1, x = 1 - sqrt(2).
+struct Barrier {
+  static constexpr int num_variables = 2;
+  bool evaluate_value(const Vector<2>& x, double& f)
+  {
+    f = 0.0;
+    for (int i = 0; i < 2; ++i) {
+      if (std::abs(x(i)) >= 1.0) {
+        return false;
+      }
+      f += -std::log(1.0 - x(i) * x(i)) + x(i);
+    }
+    return true;
+  }
+  bool evaluate_gradient(const Vector<2>& x, double& f, Vector<2>& grad)
+  {
+    if (!evaluate_value(x, f)) {
+      return false;
+    }
+    for (int i = 0; i < 2; ++i) {
+      grad(i) = 2.0 * x(i) / (1.0 - x(i) * x(i)) + 1.0;
+    }
+    return true;
+  }
+};
+
+struct NowhereDefined {
+  static constexpr int num_variables = 3;
+  bool evaluate_value(const Vector<3>&, double&) { return false; }
+  bool evaluate_gradient(const Vector<3>&, double&, Vector<3>&) { return false; }
+};
+
+// Gradient criterion only. Armijo tests on values resolve |g| down to about
+// sqrt(2 lambda_max eps |f*|): 1e-10 is reachable where f* = 0 (Rosenbrock), 1e-7 elsewhere.
+ConjugateGradientSettings tight(double gradient_tolerance = 1e-10)
+{
+  ConjugateGradientSettings s;
+  s.max_iterations = 5000;
+  s.max_evaluations = 100000;
+  s.gradient_tolerance = gradient_tolerance;
+  s.relative_decrease_tolerance = 0.0;
+  return s;
+}
+
+TEST(ConjugateGradient, MinimisesRosenbrockFromTheStandardStart)
+{
+  Unconstrained<test::hs::Rosenbrock> p;
+  ConjugateGradient<decltype(p)> cg(tight());
+  ASSERT_EQ(cg.solve(p, test::hs::Rosenbrock::start()), SolveStatus::converged);
+  // |g| <= 1e-10 and the Hessian at (1, 1) has smallest eigenvalue 0.4: |x - x*| ~ 2.5e-10.
+  EXPECT_LT((cg.x() - test::hs::Rosenbrock::solution()).lpNorm<Eigen::Infinity>(), 1e-8);
+  EXPECT_LT(cg.objective(), 1e-16);
+}
+
+TEST(ConjugateGradient, MinimisesTheExtendedRosenbrockFunction)
+{
+  Unconstrained<test::hs::ExtendedRosenbrock10> p;
+  ConjugateGradient<decltype(p)> cg(tight());
+  ASSERT_EQ(cg.solve(p, test::hs::ExtendedRosenbrock10::start()), SolveStatus::converged);
+  EXPECT_LT((cg.x() - test::hs::ExtendedRosenbrock10::solution()).lpNorm<Eigen::Infinity>(), 1e-8);
+}
+
+TEST(ConjugateGradient, ConjugateDirectionsBeatSteepestDescentOnAnIllConditionedQuadratic)
+{
+  IllConditionedQuadratic p;
+  const Vector<8> x_star = p.A.ldlt().solve(p.b);
+  // lambda_max = 1e3 puts the resolvable |g| near 2e-6 (see tight()).
+  ConjugateGradient<IllConditionedQuadratic> cg(tight(1e-5));
+  ASSERT_EQ(cg.solve(p, Vector<8>::Zero()), SolveStatus::converged);
+  // |x - x*| <= |g| / lambda_min with lambda_min = 1.
+  EXPECT_LT((cg.x() - x_star).norm(), std::sqrt(8.0) * 1e-5 * std::max(1.0, std::abs(cg.objective())));
+
+  ConjugateGradientSettings steepest = tight(1e-5);
+  steepest.restart_interval = 1;  // every direction is -grad
+  ConjugateGradient<IllConditionedQuadratic> sd(steepest);
+  sd.solve(p, Vector<8>::Zero());
+  // Steepest descent needs O(cond) = O(1e3) iterations, CG with inexact steps a few times n.
+  EXPECT_LT(cg.report().iterations * 5, sd.report().iterations);
+}
+
+TEST(ConjugateGradient, BacktracksIntoTheDomainOfTheObjective)
+{
+  Barrier p;
+  ConjugateGradientSettings s = tight(1e-7);
+  s.initial_step = 10.0;  // the first trial lands outside the domain
+  ConjugateGradient<Barrier> cg(s);
+  ASSERT_EQ(cg.solve(p, Vector<2>(0.5, -0.5)), SolveStatus::converged);
+  // |g| <= 1e-7 and the curvature there is 2 (1 + x^2) / (1 - x^2)^2 > 2: |x - x*| < 5e-8.
+  EXPECT_NEAR(cg.x()(0), 1.0 - std::sqrt(2.0), 5e-8);
+  EXPECT_NEAR(cg.x()(1), 1.0 - std::sqrt(2.0), 5e-8);
+}
+
+TEST(ConjugateGradient, TerminatesOnASmallRelativeCostDecrease)
+{
+  IllConditionedQuadratic p;
+  const Vector<8> x_star = p.A.ldlt().solve(p.b);
+  double f_star = 0.0;
+  p.evaluate_value(x_star, f_star);
+  ConjugateGradientSettings s = tight();
+  s.gradient_tolerance = 0.0;
+  s.relative_decrease_tolerance = 1e-6;
+  ConjugateGradient<IllConditionedQuadratic> cg(s);
+  ASSERT_EQ(cg.solve(p, Vector<8>::Zero()), SolveStatus::converged);
+  EXPECT_LE(cg.report().last_relative_decrease, 1e-6);
+  // A (nearly exact) steepest-descent step on a quadratic removes at least 1 / cond = 1e-3 of
+  // the gap f - f*, so the final decrease of 1e-6 |f| bounds the gap by 1e-3 |f|.
+  EXPECT_LT(cg.objective() - f_star, 1e-3 * std::abs(f_star));
+  EXPECT_GT(cg.objective() - f_star, 0.0);
+}
+
+TEST(ConjugateGradient, StopsAtTheIterationLimit)
+{
+  Unconstrained<test::hs::Rosenbrock> p;
+  ConjugateGradientSettings s = tight();
+  s.max_iterations = 3;
+  ConjugateGradient<decltype(p)> cg(s);
+  EXPECT_EQ(cg.solve(p, test::hs::Rosenbrock::start()), SolveStatus::iteration_limit);
+  EXPECT_EQ(cg.report().iterations, 3);
+}
+
+TEST(ConjugateGradient, StopsAtTheEvaluationBudget)
+{
+  Unconstrained<test::hs::Rosenbrock> p;
+  ConjugateGradientSettings s = tight();
+  s.max_evaluations = 10;
+  ConjugateGradient<decltype(p)> cg(s);
+  EXPECT_EQ(cg.solve(p, test::hs::Rosenbrock::start()), SolveStatus::budget_reached);
+  EXPECT_EQ(cg.report().function_evaluations, 10);
+  EXPECT_EQ(p.value_calls, 10);
+}
+
+TEST(ConjugateGradient, ReportsAStartThatCannotBeEvaluated)
+{
+  NowhereDefined p;
+  ConjugateGradient<NowhereDefined> cg(tight());
+  EXPECT_EQ(cg.solve(p, Vector<3>::Zero()), SolveStatus::non_finite);
+}
+
+TEST(ConjugateGradient, SteppedSolveEqualsOneCall)
+{
+  Unconstrained<test::hs::ExtendedRosenbrock10> p;
+  ConjugateGradient<decltype(p)> a(tight());
+  ConjugateGradient<decltype(p)> b(tight());
+  a.solve(p, test::hs::ExtendedRosenbrock10::start());
+  b.start(p, test::hs::ExtendedRosenbrock10::start());
+  while (b.step(p, 1) == SolveStatus::running) {
+  }
+  EXPECT_EQ(a.status(), b.status());
+  EXPECT_EQ(a.report().iterations, b.report().iterations);
+  EXPECT_TRUE((a.x().array() == b.x().array()).all());
+}
+
+TEST(ConjugateGradient, IterationsAllocateNothing)
+{
+  Unconstrained<test::hs::ExtendedRosenbrock10> p;
+  ConjugateGradient<decltype(p)> cg(tight());
+  cg.start(p, test::hs::ExtendedRosenbrock10::start());
+  const test::NoHeapScope scope;
+  cg.step(p, 20);
+  EXPECT_EQ(scope.allocations(), 0U);
+}
+
+}  // namespace

@@ -1,0 +1,61 @@
+// Damped BFGS update and the inverse Cholesky factor used by the QP.
+
+#include "optim/linalg/cholesky.hpp"
+#include "optim/quasi_newton/damped_bfgs.hpp"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using namespace pkc::optim;
+
+TEST(DampedBfgs, SatisfiesTheSecantConditionWhenCurvatureIsPositive)
+{
+  Matrix<3, 3> B = Matrix<3, 3>::Identity();
+  Vector<3> s(0.3, -0.2, 0.5);
+  Vector<3> y(0.9, -0.1, 0.7);  // s^T y = 0.64 > 0.2 s^T B s = 0.076: no damping
+  Vector<3> Bs;
+  const Vector<3> y0 = y;
+  const BfgsUpdate u = damped_bfgs_update(B, s, y, Bs, true);
+  EXPECT_TRUE(u.applied);
+  EXPECT_FALSE(u.damped);
+  EXPECT_LT((B * s - y0).lpNorm<Eigen::Infinity>(), 1e-15);
+}
+
+TEST(DampedBfgs, StaysPositiveDefiniteUnderNegativeCurvature)
+{
+  Matrix<2, 2> B = Matrix<2, 2>::Identity();
+  Vector<2> s(1.0, 0.0);
+  Vector<2> y(-1.0, 0.5);  // s^T y < 0: plain BFGS would lose definiteness
+  Vector<2> Bs;
+  const BfgsUpdate u = damped_bfgs_update(B, s, y, Bs, true);
+  EXPECT_TRUE(u.applied);
+  EXPECT_TRUE(u.damped);
+  // Powell's theta makes s^T r = 0.2 s^T B s exactly.
+  EXPECT_NEAR(s.dot(y), 0.2, 1e-15);
+  Matrix<2, 2> L = B;
+  EXPECT_TRUE(pkc::linalg::cholesky_factor(L));
+}
+
+TEST(DampedBfgs, SkipsTheUpdateWithoutCurvatureInformation)
+{
+  Matrix<2, 2> B = Matrix<2, 2>::Identity();
+  Vector<2> s = Vector<2>::Zero();
+  Vector<2> y(1.0, 1.0);
+  Vector<2> Bs;
+  EXPECT_FALSE(damped_bfgs_update(B, s, y, Bs, true).applied);
+  EXPECT_EQ(B, (Matrix<2, 2>::Identity()));
+}
+
+TEST(CholeskyInverseTranspose, GivesTheInverseOfTheMatrix)
+{
+  Matrix<3, 3> A;
+  A << 4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0;
+  Matrix<3, 3> L = A;
+  ASSERT_TRUE(pkc::linalg::cholesky_factor(L));
+  Matrix<3, 3> J;
+  pkc::linalg::cholesky_inverse_transpose(L, J);
+  EXPECT_LT((J * J.transpose() * A - Matrix<3, 3>::Identity()).lpNorm<Eigen::Infinity>(), 1e-14);
+}
+
+}  // namespace

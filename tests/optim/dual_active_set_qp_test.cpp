@@ -1,0 +1,258 @@
+// Goldfarb-Idnani QP: KKT conditions on random strictly convex QPs, warm starts, infeasibility.
+
+#include "optim/qp/dual_active_set_qp.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <limits>
+
+namespace {
+
+using namespace pkc::optim;
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// SplitMix64 (as in the project's benchmark definitions) for reproducible random data.
+class SplitMix {
+public:
+  explicit SplitMix(std::uint64_t seed) : x_(seed) {}
+  double uniform(double a, double b)
+  {
+    x_ += 0x9E3779B97F4A7C15ULL;
+    std::uint64_t z = x_;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    z ^= z >> 31;
+    return a + (b - a) * static_cast<double>(z >> 11) * 0x1.0p-53;
+  }
+
+private:
+  std::uint64_t x_;
+};
+
+constexpr int n = 8;
+constexpr int me = 2;
+constexpr int mi = 12;
+
+struct RandomQp {
+  Matrix<n, n> H;
+  Vector<n> g;
+  Matrix<me, n> Ae;
+  Vector<me> ce;
+  Matrix<mi, n> Ai;
+  Vector<mi> ci;
+  Vector<n> lower;
+  Vector<n> upper;
+  QpProblem<n, me, mi> view() const { return {g, Ae, ce, Ai, ci, lower, upper}; }
+};
+
+// Constraints built around a random point d0 that satisfies them all, so the QP is feasible.
+RandomQp make_random_qp(std::uint64_t seed)
+{
+  SplitMix rng(seed);
+  RandomQp qp;
+  Matrix<n, n> M;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      M(i, j) = rng.uniform(-1.0, 1.0);
+    }
+  }
+  qp.H = M * M.transpose() + 0.1 * Matrix<n, n>::Identity();
+  Vector<n> d0;
+  for (int i = 0; i < n; ++i) {
+    qp.g(i) = rng.uniform(-5.0, 5.0);
+    d0(i) = rng.uniform(-0.5, 0.5);
+    qp.lower(i) = i % 3 == 0 ? -inf : d0(i) - rng.uniform(0.0, 1.0);
+    qp.upper(i) = i % 4 == 1 ? inf : d0(i) + rng.uniform(0.0, 1.0);
+  }
+  for (int r = 0; r < me; ++r) {
+    for (int j = 0; j < n; ++j) {
+      qp.Ae(r, j) = rng.uniform(-1.0, 1.0);
+    }
+    qp.ce(r) = -qp.Ae.row(r).dot(d0);
+  }
+  for (int r = 0; r < mi; ++r) {
+    for (int j = 0; j < n; ++j) {
+      qp.Ai(r, j) = rng.uniform(-1.0, 1.0);
+    }
+    qp.ci(r) = -qp.Ai.row(r).dot(d0) - rng.uniform(0.0, 0.5);
+  }
+  return qp;
+}
+
+// Residuals of the KKT conditions of the QP at the solver's answer.
+struct Kkt {
+  double stationarity = 0.0;
+  double primal = 0.0;
+  double dual = 0.0;
+  double complementarity = 0.0;
+};
+
+Kkt kkt_residuals(const RandomQp& qp, const DualActiveSetQp<n, me, mi>& solver)
+{
+  Kkt k;
+  const Vector<n>& d = solver.d();
+  const Vector<n> r = qp.H * d + qp.g + qp.Ae.transpose() * solver.lambda() + qp.Ai.transpose() * solver.mu() + solver.z();
+  k.stationarity = r.lpNorm<Eigen::Infinity>();
+  k.primal = (qp.Ae * d + qp.ce).lpNorm<Eigen::Infinity>();
+  const Vector<mi> gi = qp.Ai * d + qp.ci;
+  for (int i = 0; i < mi; ++i) {
+    k.primal = std::max(k.primal, gi(i));
+    k.dual = std::max(k.dual, -solver.mu()(i));
+    k.complementarity = std::max(k.complementarity, std::abs(solver.mu()(i) * gi(i)));
+  }
+  for (int j = 0; j < n; ++j) {
+    k.primal = std::max({k.primal, qp.lower(j) - d(j), d(j) - qp.upper(j)});
+    const double z = solver.z()(j);
+    const double gap = z < 0.0 ? d(j) - qp.lower(j) : qp.upper(j) - d(j);
+    if (z != 0.0) {
+      k.complementarity = std::max(k.complementarity, std::abs(z * gap));
+    }
+  }
+  return k;
+}
+
+// Data of order 1 and condition numbers below ~1e3: residuals of a backward-stable active-set
+// solve are a few hundred ulps; 1e-9 leaves margin without hiding a wrong active set (which
+// shows as O(1) residuals).
+constexpr double kKktTolerance = 1e-9;
+
+TEST(DualActiveSetQp, SatisfiesKktConditionsOnRandomFeasibleProblems)
+{
+  for (std::uint64_t seed = 1; seed <= 50; ++seed) {
+    const RandomQp qp = make_random_qp(seed);
+    DualActiveSetQp<n, me, mi> solver;
+    ASSERT_TRUE(solver.set_hessian(qp.H));
+    ASSERT_EQ(solver.solve(qp.view(), QpOptions{}), QpStatus::solved) << "seed " << seed;
+    const Kkt k = kkt_residuals(qp, solver);
+    EXPECT_LT(k.stationarity, kKktTolerance) << "seed " << seed;
+    EXPECT_LT(k.primal, kKktTolerance) << "seed " << seed;
+    EXPECT_LE(k.dual, 0.0) << "seed " << seed;
+    EXPECT_LT(k.complementarity, kKktTolerance) << "seed " << seed;
+  }
+}
+
+TEST(DualActiveSetQp, WarmStartReachesTheColdSolutionInFewerChanges)
+{
+  const RandomQp qp = make_random_qp(7);
+  DualActiveSetQp<n, me, mi> solver;
+  ASSERT_TRUE(solver.set_hessian(qp.H));
+  ASSERT_EQ(solver.solve(qp.view(), QpOptions{}), QpStatus::solved);
+  const Vector<n> d_cold = solver.d();
+  const int cold_iterations = solver.iterations();
+  ASSERT_GT(solver.active_count(), me);  // the test needs active inequalities to be meaningful
+  QpOptions warm;
+  warm.warm_start = true;
+  ASSERT_EQ(solver.solve(qp.view(), warm), QpStatus::solved);
+  EXPECT_TRUE(solver.warm_start_accepted());
+  EXPECT_LT((solver.d() - d_cold).lpNorm<Eigen::Infinity>(), 1e-12);
+  // Forced adds still count, but no add is undone by a drop.
+  EXPECT_LE(solver.iterations(), cold_iterations);
+}
+
+TEST(DualActiveSetQp, UnconstrainedMinimumSolvesTheNewtonSystem)
+{
+  const RandomQp qp = make_random_qp(3);
+  DualActiveSetQp<n, 0, 0> solver;
+  ASSERT_TRUE(solver.set_hessian(qp.H));
+  const Matrix<0, n> none;
+  const Vector<0> empty;
+  Vector<n> lower = Vector<n>::Constant(-inf);
+  Vector<n> upper = Vector<n>::Constant(inf);
+  ASSERT_EQ(solver.solve({qp.g, none, empty, none, empty, lower, upper}, QpOptions{}), QpStatus::solved);
+  EXPECT_LT((qp.H * solver.d() + qp.g).lpNorm<Eigen::Infinity>(), 1e-12 * qp.g.lpNorm<Eigen::Infinity>() * 1e3);
+}
+
+TEST(DualActiveSetQp, RejectsHessianThatIsNotPositiveDefinite)
+{
+  DualActiveSetQp<2, 0, 0> solver;
+  Matrix<2, 2> H;
+  H << 1.0, 2.0, 2.0, 1.0;
+  EXPECT_FALSE(solver.set_hessian(H));
+}
+
+// d1 >= 1 and d1 <= 0 as general rows.
+struct InconsistentQp {
+  Matrix<2, 2> H = Matrix<2, 2>::Identity();
+  Vector<2> g = Vector<2>::Zero();
+  Matrix<0, 2> Ae;
+  Vector<0> ce;
+  Matrix<2, 2> Ai;
+  Vector<2> ci;
+  Vector<2> lower = Vector<2>::Constant(-inf);
+  Vector<2> upper = Vector<2>::Constant(inf);
+  InconsistentQp()
+  {
+    Ai << -1.0, 0.0, 1.0, 0.0;
+    ci << 1.0, 0.0;
+  }
+  QpProblem<2, 0, 2> view() const { return {g, Ae, ce, Ai, ci, lower, upper}; }
+};
+
+TEST(DualActiveSetQp, ReportsInconsistentConstraintsAsInfeasible)
+{
+  const InconsistentQp qp;
+  DualActiveSetQp<2, 0, 2> solver;
+  ASSERT_TRUE(solver.set_hessian(qp.H));
+  EXPECT_EQ(solver.solve(qp.view(), QpOptions{}), QpStatus::infeasible);
+}
+
+TEST(DualActiveSetQp, ElasticModeSolvesInconsistentConstraintsWithFullRelaxation)
+{
+  // Only the violated row (ci > 0) is relaxed: d1 >= 1 - delta and d1 <= 0 hold together only
+  // for delta = 1, so the relaxed solution is d = 0, delta = 1.
+  const InconsistentQp qp;
+  DualActiveSetQp<2, 0, 2> solver;
+  ASSERT_TRUE(solver.set_hessian(qp.H));
+  QpOptions elastic;
+  elastic.elastic = true;
+  ASSERT_EQ(solver.solve(qp.view(), elastic), QpStatus::solved);
+  EXPECT_NEAR(solver.delta(), 1.0, 1e-12);
+  EXPECT_NEAR(solver.d()(0), 0.0, 1e-12);
+}
+
+TEST(DualActiveSetQp, ElasticModeRelaxesOnlyAsMuchAsNeeded)
+{
+  // d1 >= 2 (violated, relaxed to d1 >= 2 (1 - delta)) and d1 <= 1 (satisfied at d = 0, kept):
+  // the least relaxation is delta = 1/2 at d1 = 1. The penalty 1e6 delta^2 dominates the
+  // objective, so delta sits at its lower limit 1/2 up to ~1e-6.
+  Matrix<2, 2> H = Matrix<2, 2>::Identity();
+  Vector<2> g = Vector<2>::Zero();
+  Matrix<0, 2> Ae;
+  Vector<0> ce;
+  Matrix<2, 2> Ai;
+  Ai << -1.0, 0.0, 1.0, 0.0;
+  Vector<2> ci(2.0, -1.0);
+  Vector<2> lower = Vector<2>::Constant(-inf);
+  Vector<2> upper = Vector<2>::Constant(inf);
+  DualActiveSetQp<2, 0, 2> solver;
+  ASSERT_TRUE(solver.set_hessian(H));
+  QpOptions elastic;
+  elastic.elastic = true;
+  ASSERT_EQ(solver.solve({g, Ae, ce, Ai, ci, lower, upper}, elastic), QpStatus::solved);
+  EXPECT_NEAR(solver.delta(), 0.5, 1e-12);
+  EXPECT_NEAR(solver.d()(0), 1.0, 1e-12);
+}
+
+TEST(DualActiveSetQp, EqualityMultiplierHasTheCallersSign)
+{
+  // min 1/2 |d|^2 + d1 s.t. d1 - 1 = 0: stationarity d1 + 1 + lambda = 0 gives lambda = -2.
+  Matrix<2, 2> H = Matrix<2, 2>::Identity();
+  Vector<2> g(1.0, 0.0);
+  Matrix<1, 2> Ae;
+  Ae << 1.0, 0.0;
+  Vector<1> ce;
+  ce << -1.0;
+  Matrix<0, 2> Ai;
+  Vector<0> ci;
+  Vector<2> lower = Vector<2>::Constant(-inf);
+  Vector<2> upper = Vector<2>::Constant(inf);
+  DualActiveSetQp<2, 1, 0> solver;
+  ASSERT_TRUE(solver.set_hessian(H));
+  ASSERT_EQ(solver.solve({g, Ae, ce, Ai, ci, lower, upper}, QpOptions{}), QpStatus::solved);
+  EXPECT_NEAR(solver.d()(0), 1.0, 1e-14);
+  EXPECT_NEAR(solver.lambda()(0), -2.0, 1e-14);
+}
+
+}  // namespace

@@ -1,0 +1,216 @@
+// The SQP's interface: budgets and resumption, warm starts, failure statuses, no heap.
+
+#include "optim/sqp_solver.hpp"
+#include "tests/optim/hs_problems.hpp"
+#include "tests/support/allocation_counter.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace {
+
+using namespace pkc;
+using optim::Matrix;
+using optim::SolveStatus;
+using optim::SqpSettings;
+using optim::SqpSolver;
+using optim::Vector;
+
+template <int n>
+bool bit_equal(const Vector<n>& a, const Vector<n>& b)
+{
+  return std::memcmp(a.data(), b.data(), sizeof(double) * n) == 0;
+}
+
+// Solvers live in static storage, as on the target.
+SqpSolver<test::hs::Hs071> g_hs071_a{SqpSettings{}};
+SqpSolver<test::hs::Hs071> g_hs071_b{SqpSettings{}};
+SqpSolver<test::hs::Hs118> g_hs118{SqpSettings{}};
+
+TEST(SqpSolver, SteppedSolveIsBitIdenticalToOneCall)
+{
+  test::hs::Hs071 problem;
+  ASSERT_EQ(g_hs071_a.solve(problem, test::hs::Hs071::start()), SolveStatus::converged);
+  g_hs071_b.start(problem, test::hs::Hs071::start());
+  int slices = 0;
+  while (g_hs071_b.step(problem, 1) == SolveStatus::running) {
+    ++slices;
+  }
+  EXPECT_EQ(g_hs071_b.status(), SolveStatus::converged);
+  EXPECT_GT(slices, 1);
+  EXPECT_TRUE(bit_equal(g_hs071_a.x(), g_hs071_b.x()));
+  EXPECT_EQ(std::memcmp(&g_hs071_a.report(), &g_hs071_b.report(), sizeof(optim::SqpReport)), 0);
+}
+
+TEST(SqpSolver, StepReturnsRunningWhileTheSliceEndsBeforeConvergence)
+{
+  test::hs::Hs071 problem;
+  g_hs071_a.start(problem, test::hs::Hs071::start());
+  EXPECT_EQ(g_hs071_a.step(problem, 1), SolveStatus::running);
+  EXPECT_EQ(g_hs071_a.report().iterations, 1);
+  EXPECT_EQ(g_hs071_a.step(problem, 1000), SolveStatus::converged);
+  // A finished solve stays finished.
+  EXPECT_EQ(g_hs071_a.step(problem, 1), SolveStatus::converged);
+}
+
+TEST(SqpSolver, WarmStartNearTheSolutionNeedsFewerIterations)
+{
+  test::hs::Hs071 problem;
+  ASSERT_EQ(g_hs071_a.solve(problem, test::hs::Hs071::start()), SolveStatus::converged);
+  const int cold_iterations = g_hs071_a.report().iterations;
+  Vector<4> x0 = g_hs071_a.x();
+  x0(1) += 1e-3;  // a shifted horizon starts near, not at, the previous solution
+  g_hs071_a.start_warm(problem, x0);
+  while (g_hs071_a.step(problem, 1) == SolveStatus::running) {
+  }
+  ASSERT_EQ(g_hs071_a.status(), SolveStatus::converged);
+  EXPECT_LT(g_hs071_a.report().iterations, cold_iterations);
+  EXPECT_GT(g_hs071_a.report().warm_qp_starts, 0);
+  EXPECT_NEAR(g_hs071_a.objective(), test::hs::Hs071::optimum, 1e-6 * test::hs::Hs071::optimum);
+}
+
+TEST(SqpSolver, SolveMakesNoHeapAllocation)
+{
+  test::hs::Hs071 hs071;
+  test::hs::Hs118 hs118;
+  test::NoHeapScope scope;
+  const SolveStatus a = g_hs071_a.solve(hs071, test::hs::Hs071::start());
+  const SolveStatus b = g_hs118.solve(hs118, test::hs::Hs118::start());
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_EQ(a, SolveStatus::converged);
+  EXPECT_EQ(b, SolveStatus::converged);
+}
+
+TEST(SqpSolver, StopsAtTheIterationLimit)
+{
+  test::hs::Rosenbrock problem;
+  SqpSettings settings;
+  settings.max_iterations = 3;
+  SqpSolver<test::hs::Rosenbrock> solver(settings);
+  EXPECT_EQ(solver.solve(problem, test::hs::Rosenbrock::start()), SolveStatus::iteration_limit);
+  EXPECT_EQ(solver.report().iterations, 3);
+}
+
+TEST(SqpSolver, StopsAtTheEvaluationBudget)
+{
+  test::hs::Hs071 problem;
+  SqpSettings settings;
+  settings.max_evaluations = 4;
+  SqpSolver<test::hs::Hs071> solver(settings);
+  EXPECT_EQ(solver.solve(problem, test::hs::Hs071::start()), SolveStatus::budget_reached);
+  EXPECT_LE(solver.report().function_evaluations, 4);
+}
+
+// min x1^2 + x2^2  s.t.  x1 + x2 >= 2  and  x1 + x2 <= 1: no point satisfies both.
+struct InconsistentProblem {
+  static constexpr int num_variables = 2, num_equality = 0, num_inequality = 2;
+  void bounds(Vector<2>& l, Vector<2>& u) const
+  {
+    l.setConstant(-test::hs::inf);
+    u.setConstant(test::hs::inf);
+  }
+  bool evaluate_functions(const Vector<2>& x, double& f, Vector<0>&, Vector<2>& g)
+  {
+    f = x.squaredNorm();
+    g(0) = 2.0 - x(0) - x(1);
+    g(1) = x(0) + x(1) - 1.0;
+    return true;
+  }
+  bool evaluate_gradients(const Vector<2>& x, Vector<2>& gf, Matrix<0, 2>&, Matrix<2, 2>& dg)
+  {
+    gf = 2.0 * x;
+    dg << -1.0, -1.0, 1.0, 1.0;
+    return true;
+  }
+};
+
+TEST(SqpSolver, ReportsInconsistentConstraintsAsInfeasible)
+{
+  InconsistentProblem problem;
+  SqpSolver<InconsistentProblem> solver{SqpSettings{}};
+  EXPECT_EQ(solver.solve(problem, Vector<2>(0.0, 0.0)), SolveStatus::infeasible);
+  EXPECT_FALSE(solver.report().has_feasible_iterate);
+}
+
+// HS071 whose callback returns NaN (objective) or fails (gradient) where told to.
+struct FaultyHs071 : test::hs::Hs071 {
+  bool nan_objective = false;
+  bool fail_gradients = false;
+  bool evaluate_functions(const Vector<4>& x, double& f, Vector<1>& c, Vector<1>& g)
+  {
+    test::hs::Hs071::evaluate_functions(x, f, c, g);
+    if (nan_objective) {
+      f = std::numeric_limits<double>::quiet_NaN();
+    }
+    return true;
+  }
+  bool evaluate_gradients(const Vector<4>& x, Vector<4>& gf, Matrix<1, 4>& dc, Matrix<1, 4>& dg)
+  {
+    return !fail_gradients && test::hs::Hs071::evaluate_gradients(x, gf, dc, dg);
+  }
+};
+
+TEST(SqpSolver, ReportsNonFiniteWhenTheObjectiveIsNaN)
+{
+  FaultyHs071 problem;
+  problem.nan_objective = true;
+  SqpSolver<FaultyHs071> solver{SqpSettings{}};
+  EXPECT_EQ(solver.solve(problem, test::hs::Hs071::start()), SolveStatus::non_finite);
+}
+
+TEST(SqpSolver, ReportsNonFiniteWhenGradientsCannotBeEvaluated)
+{
+  FaultyHs071 problem;
+  problem.fail_gradients = true;
+  SqpSolver<FaultyHs071> solver{SqpSettings{}};
+  EXPECT_EQ(solver.solve(problem, test::hs::Hs071::start()), SolveStatus::non_finite);
+}
+
+// min (x - 1)^2 whose callback cannot evaluate x > 1.5: the line search must back off.
+struct FencedParabola {
+  static constexpr int num_variables = 1, num_equality = 0, num_inequality = 0;
+  void bounds(Vector<1>& l, Vector<1>& u) const
+  {
+    l.setConstant(-test::hs::inf);
+    u.setConstant(test::hs::inf);
+  }
+  bool evaluate_functions(const Vector<1>& x, double& f, Vector<0>&, Vector<0>&)
+  {
+    f = (x(0) - 1.0) * (x(0) - 1.0);
+    return x(0) <= 1.5;
+  }
+  bool evaluate_gradients(const Vector<1>& x, Vector<1>& gf, Matrix<0, 1>&, Matrix<0, 1>&)
+  {
+    gf(0) = 2.0 * (x(0) - 1.0);
+    return true;
+  }
+};
+
+TEST(SqpSolver, BacksOffFromPointsTheProblemCannotEvaluate)
+{
+  FencedParabola problem;
+  SqpSolver<FencedParabola> solver{SqpSettings{}};
+  Vector<1> x0;
+  x0 << -3.0;  // the first full step x0 - grad = 5 cannot be evaluated
+  ASSERT_EQ(solver.solve(problem, x0), SolveStatus::converged);
+  EXPECT_NEAR(solver.x()(0), 1.0, 1e-8);
+}
+
+TEST(SqpSolver, BestFeasibleIterateMeetsTheFeasibilityTolerance)
+{
+  test::hs::Hs071 problem;
+  ASSERT_EQ(g_hs071_a.solve(problem, test::hs::Hs071::start()), SolveStatus::converged);
+  ASSERT_TRUE(g_hs071_a.report().has_feasible_iterate);
+  double f = 0.0;
+  Vector<1> c;
+  Vector<1> g;
+  problem.evaluate_functions(g_hs071_a.best_feasible_x(), f, c, g);
+  EXPECT_LE(std::abs(c(0)), SqpSettings{}.feasibility_tolerance);
+  EXPECT_LE(g(0), SqpSettings{}.feasibility_tolerance);
+  EXPECT_EQ(f, g_hs071_a.report().best_feasible_objective);
+}
+
+}  // namespace
