@@ -11,3 +11,8 @@ if(NLopt_FOUND)
 else()
   message(STATUS "NLopt not found: pkc-bench (which compares against NLopt SLSQP) is not built")
 endif()
+
+# Loopback-simulation demo (the sim preset's run-demo target runs it).
+add_executable(pkc-demo pkc_demo.cpp)
+target_link_libraries(pkc-demo PRIVATE pkc_firmware pkc_hal_sim pkc_warnings)
+add_custom_target(run-demo COMMAND pkc-demo DEPENDS pkc-demo USES_TERMINAL)

@@ -101,7 +101,7 @@ std::string run_b4_smoothness(const BenchOptions& options)
   md << "### B4 — smoothness on planar4-obstacle, MPC mode (seed Fig. 4)\n\n"
         "T_PKC = 1 s (11 nodes), MPC period 100 ms, executed at 1 kHz; jerk and acceleration by differences "
         "of the executed joint velocity at 1 ms.\n\n";
-  MarkdownTable t({"variant", "max |qdd| [rad/s^2]", "RMS jerk [rad/s^3]", "min obstacle distance [m]", "failed cycles"});
+  MarkdownTable t({"variant", "max abs(qdd) [rad/s^2]", "RMS jerk [rad/s^3]", "min obstacle distance [m]", "failed cycles"});
   for (const auto& r : rows) {
     t.add_row({r.name, format(r.max_qdd, 2), format(r.rms_jerk, 1), format(r.min_distance, 3), std::to_string(r.failed)});
   }

@@ -1,0 +1,116 @@
+// Bit-exact reproducibility on the virtual clock: identical runs give identical joint-target
+// streams, and how the MPC's work is sliced over minor frames changes no plan.
+
+#include "tests/firmware/panda_rig.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <memory>
+#include <vector>
+
+namespace pkc::firmware {
+namespace {
+
+struct RunRecord {
+  std::vector<double> targets;           // position, velocity per joint per tick
+  std::vector<panda::Plan> plans;        // every published plan, in order
+};
+
+RunRecord run(const test::RigOptions& options, int frames)
+{
+  auto rig = std::make_unique<test::PandaRig<>>(options);
+  EXPECT_TRUE(rig->started);
+  RunRecord r;
+  r.targets.reserve(static_cast<std::size_t>(frames) * 14);
+  std::uint32_t seen = 0;
+  for (int f = 0; f < frames; ++f) {
+    rig->executive.run_frames(1);
+    for (const hal::JointTarget& t : rig->arm.last_targets()) {
+      r.targets.push_back(t.position);
+      r.targets.push_back(t.velocity);
+    }
+    if (rig->mpc.plans_published() != seen) {
+      seen = rig->mpc.plans_published();
+      r.plans.push_back(rig->mpc.last_published());
+    }
+  }
+  return r;
+}
+
+bool bit_identical(const std::vector<double>& a, const std::vector<double>& b)
+{
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+bool bit_identical(const panda::Plan& a, const panda::Plan& b)
+{
+  if (a.start_ns != b.start_ns || a.node_spacing_ns != b.node_spacing_ns || a.node_count != b.node_count ||
+      a.sequence != b.sequence) {
+    return false;
+  }
+  for (std::size_t k = 0; k < a.u.size(); ++k) {
+    if (std::memcmp(a.u[k].data(), b.u[k].data(), sizeof(double) * 7) != 0) {
+      return false;
+    }
+  }
+  return true;
+}
+
+TEST(Determinism, TwoRunsWithTheSameInputsGiveBitIdenticalJointTargetStreams)
+{
+  const RunRecord a = run(test::RigOptions{}, 6'000);
+  const RunRecord b = run(test::RigOptions{}, 6'000);
+  ASSERT_EQ(a.targets.size(), 6'000U * 14U);
+  EXPECT_TRUE(bit_identical(a.targets, b.targets));
+  ASSERT_EQ(a.plans.size(), 60U);
+  ASSERT_EQ(b.plans.size(), 60U);
+}
+
+TEST(Determinism, SingleSliceAndMultiSliceMpcSchedulingPublishTheSamePlans)
+{
+  test::RigOptions single;
+  single.mpc_units_per_frame = 1'000;  // whole job in the release frame's slack
+  test::RigOptions multi;
+  multi.mpc_units_per_frame = 1;       // one unit per minor frame: the job spans ~26 frames
+  test::RigOptions uneven;
+  uneven.mpc_units_per_frame = 3;
+  const RunRecord a = run(single, 3'000);
+  const RunRecord b = run(multi, 3'000);
+  const RunRecord c = run(uneven, 3'000);
+  ASSERT_EQ(a.plans.size(), 30U);
+  ASSERT_EQ(b.plans.size(), a.plans.size());
+  ASSERT_EQ(c.plans.size(), a.plans.size());
+  for (std::size_t i = 0; i < a.plans.size(); ++i) {
+    EXPECT_TRUE(bit_identical(a.plans[i], b.plans[i])) << "plan " << i;
+    EXPECT_TRUE(bit_identical(a.plans[i], c.plans[i])) << "plan " << i;
+  }
+  EXPECT_TRUE(bit_identical(a.targets, b.targets));
+  EXPECT_TRUE(bit_identical(a.targets, c.targets));
+}
+
+// The prediction steps the command exactly as the servo will, so the predicted initial state
+// of every horizon is the servo's command at the plan's start, to the last bit.
+TEST(MpcTask, PredictedInitialStateIsTheServoCommandAtThePlanStart)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  ASSERT_TRUE(rig->started);
+  int compared = 0;
+  for (int f = 0; f < 3'000; ++f) {
+    const std::int64_t t = rig->executive.now_ns();
+    rig->executive.run_frames(1);
+    // After the tick at t the command holds for t + 1 ms; a plan for that instant was predicted
+    // during the previous major frame.
+    const MpcSnapshot<7>& predicted = rig->mpc.last_prediction();
+    if (predicted.t_ns == t + 1'000'000 && t > 0) {
+      EXPECT_EQ(std::memcmp(predicted.state.q.data(), rig->servo.command().q.data(), sizeof(double) * 7), 0)
+          << "at " << predicted.t_ns;
+      EXPECT_EQ(std::memcmp(predicted.state.qd.data(), rig->servo.command().qd.data(), sizeof(double) * 7), 0);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 30);
+}
+
+}  // namespace
+}  // namespace pkc::firmware

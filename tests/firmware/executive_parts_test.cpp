@@ -1,0 +1,92 @@
+// The executive's fixed-size parts: the schedule check, execution-time statistics, event log.
+
+#include "firmware/executive/event_log.hpp"
+#include "firmware/executive/execution_stats.hpp"
+#include "firmware/executive/schedule.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <vector>
+
+namespace pkc::firmware {
+namespace {
+
+TEST(Schedule, DefaultScheduleIsValid)
+{
+  static_assert(default_schedule().validate() == ScheduleStatus::ok);
+  EXPECT_EQ(default_schedule().frames_per_major(), 100);
+  EXPECT_EQ(default_schedule(50'000'000).frames_per_major(), 50);
+}
+
+TEST(Schedule, RejectsAPeriodOffTheMinorFrameGrid)
+{
+  Schedule s = default_schedule();
+  s.tasks[1].period_ns = 100'500'000;
+  EXPECT_NE(s.validate(), ScheduleStatus::ok);
+}
+
+TEST(Schedule, RejectsAnMpcWithPriorityOverTheServo)
+{
+  Schedule s = default_schedule();
+  s.tasks[1].priority = 5;
+  EXPECT_EQ(s.validate(), ScheduleStatus::servo_not_highest_priority);
+}
+
+TEST(ExecutionStats, BucketsTileEveryDurationWithRelativeWidthAtMostOneSixteenth)
+{
+  for (std::uint64_t d : {0ULL, 1ULL, 15ULL, 16ULL, 17ULL, 31ULL, 32ULL, 1000ULL, 123'456'789ULL, ~0ULL}) {
+    const int b = ExecutionStats::bucket_of(d);
+    ASSERT_LT(b, ExecutionStats::kBuckets);
+    EXPECT_LE(ExecutionStats::lower_edge(b), d);
+    EXPECT_GE(ExecutionStats::upper_edge(b), d);
+    const double width = static_cast<double>(ExecutionStats::upper_edge(b) - ExecutionStats::lower_edge(b));
+    EXPECT_LE(width, static_cast<double>(ExecutionStats::lower_edge(b)) / 16.0 + 1e-9) << d;
+  }
+}
+
+TEST(ExecutionStats, MedianAndP99AreWithinOneSixteenthOfTheExactOrderStatistics)
+{
+  ExecutionStats stats;
+  std::vector<std::int64_t> samples;
+  for (int i = 1; i <= 1000; ++i) {
+    samples.push_back(static_cast<std::int64_t>(i) * 997 % 50'000 + 2'000);  // 2..52 us, shuffled
+  }
+  for (std::int64_t s : samples) {
+    stats.record(s);
+  }
+  std::sort(samples.begin(), samples.end());
+  EXPECT_EQ(stats.count(), 1000U);
+  EXPECT_EQ(stats.min_ns(), samples.front());
+  EXPECT_EQ(stats.max_ns(), samples.back());
+  const auto exact_median = static_cast<double>(samples[499]);
+  const auto exact_p99 = static_cast<double>(samples[989]);
+  EXPECT_NEAR(static_cast<double>(stats.median_ns()), exact_median, exact_median / 16.0);
+  EXPECT_NEAR(static_cast<double>(stats.p99_ns()), exact_p99, exact_p99 / 16.0);
+}
+
+TEST(ExecutionStats, OneSampleReportsItselfExactly)
+{
+  ExecutionStats stats;
+  stats.record(12'345);
+  EXPECT_EQ(stats.median_ns(), 12'345);
+  EXPECT_EQ(stats.p99_ns(), 12'345);
+}
+
+TEST(EventLog, KeepsTheNewestEventsAndCountsEveryKind)
+{
+  EventLog<4> log;
+  for (std::uint32_t i = 0; i < 6; ++i) {
+    log.record(i, EventKind::plan_published, i);
+  }
+  log.record(6, EventKind::fallback_asc);
+  EXPECT_EQ(log.size(), 4U);
+  EXPECT_EQ(log.dropped(), 3U);
+  EXPECT_EQ(log[0].detail, 3U);
+  EXPECT_EQ(log[3].kind, EventKind::fallback_asc);
+  EXPECT_EQ(log.total(EventKind::plan_published), 6U);
+  EXPECT_EQ(log.total(EventKind::fallback_asc), 1U);
+}
+
+}  // namespace
+}  // namespace pkc::firmware

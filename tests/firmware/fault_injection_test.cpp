@@ -1,0 +1,200 @@
+// Fault injection on the virtual clock: MPC failures lead to the documented fallback at the
+// expected tick; bad joint readings and HAL faults lead to the controlled stop.
+//
+// Timeline with the defaults (MPC period T = 100 ms, 16 nodes at 100 ms): the plan of MPC cycle
+// c is published during [c T, (c+1) T), active from (c+1) T and covers up to (c+1) T + 1.5 s.
+
+#include "tests/firmware/panda_rig.hpp"
+#include "tests/firmware/scripted_planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+
+namespace pkc::firmware {
+namespace {
+
+using ScriptedRig = test::PandaRig<test::ScriptedPlanner>;
+constexpr std::int64_t kMs = 1'000'000;
+
+std::unique_ptr<ScriptedRig> scripted(const test::PlannerScript& script, int units_per_frame = 4)
+{
+  test::RigOptions options;
+  options.mpc_units_per_frame = units_per_frame;
+  return std::make_unique<ScriptedRig>(options, script);
+}
+
+template <std::size_t C>
+std::int64_t first_time(const EventLog<C>& log, EventKind kind)
+{
+  const Event* e = log.first(kind);
+  return e == nullptr ? -1 : e->t_ns;
+}
+
+TEST(MpcFallback, FailedSolvesKeepThePreviousPlanWhileItCoversThenTheServoFallsBackToAsc)
+{
+  // Cycles 10.. fail: the last plan is cycle 9's, active from 1.0 s, covering up to 2.5 s.
+  auto rig = scripted({10, 0xFFFFFFFF, test::PlannerFault::fail, 0});
+  ASSERT_TRUE(rig->started);
+  rig->executive.run_frames(2'500);
+  EXPECT_EQ(rig->servo.mode(), ServoMode::plan);
+  EXPECT_EQ(rig->servo.active_sequence(), 10U);
+  rig->executive.run_frames(1);  // tick at 2.500 s: still covered (the last node's time)
+  EXPECT_EQ(rig->servo.mode(), ServoMode::plan);
+  rig->executive.run_frames(1);  // tick at 2.501 s
+  EXPECT_EQ(rig->servo.mode(), ServoMode::asc);
+  EXPECT_EQ(first_time(rig->servo.log(), EventKind::fallback_asc), 2'501 * kMs);
+  EXPECT_EQ(rig->servo.asc_fallbacks(), 1U);
+  // One failure logged per cycle 10..24; frames starting 1.1 s .. 2.5 s ran on plan 10.
+  EXPECT_EQ(rig->mpc.log().total(EventKind::mpc_failed), 15U);
+  EXPECT_EQ(first_time(rig->mpc.log(), EventKind::mpc_failed) / (100 * kMs), 10);
+  EXPECT_EQ(rig->mpc.previous_plan_fallbacks(), 15U);
+  EXPECT_EQ(first_time(rig->mpc.log(), EventKind::fallback_previous_plan), 1'100 * kMs);
+}
+
+TEST(MpcFallback, WithoutAnyPlanForLongerThanTheStaleTimeoutTheServoStops)
+{
+  auto rig = scripted({10, 0xFFFFFFFF, test::PlannerFault::fail, 0});
+  rig->executive.run_frames(3'001);  // ticks up to 3.000 s: 500 ms after coverage ended, not more
+  EXPECT_EQ(rig->servo.mode(), ServoMode::asc);
+  rig->executive.run_frames(1);      // tick at 3.001 s
+  EXPECT_EQ(rig->servo.mode(), ServoMode::stopping);
+  EXPECT_EQ(rig->servo.stop_reason(), StopReason::stale_plan);
+  EXPECT_EQ(first_time(rig->servo.log(), EventKind::safety_stop), 3'001 * kMs);
+}
+
+TEST(MpcFallback, AFewFailedSolvesAreBridgedByThePreviousPlanWithoutAsc)
+{
+  auto rig = scripted({10, 12, test::PlannerFault::fail, 0});
+  rig->executive.run_frames(1'350);
+  EXPECT_EQ(rig->servo.active_sequence(), 10U);  // cycles 10..12 produced nothing
+  rig->executive.run_frames(100);                // through the tick at 1.4 s: cycle 13's plan
+  EXPECT_EQ(rig->servo.active_sequence(), 11U);
+  EXPECT_EQ(rig->servo.active_start_ns(), 1'400 * kMs);
+  EXPECT_EQ(rig->servo.asc_fallbacks(), 0U);
+  EXPECT_EQ(rig->mpc.previous_plan_fallbacks(), 3U);
+}
+
+TEST(MpcFallback, ANonFinitePlanIsRejectedNeverReachesTheServoAndIsCounted)
+{
+  auto rig = scripted({5, 5, test::PlannerFault::non_finite, 0});
+  for (int f = 0; f < 1'000; ++f) {
+    rig->executive.run_frames(1);
+    for (const hal::JointTarget& t : rig->arm.last_targets()) {
+      ASSERT_TRUE(std::isfinite(t.position) && std::isfinite(t.velocity)) << "frame " << f;
+    }
+    ASSERT_TRUE(rig->servo.applied_u().allFinite()) << "frame " << f;
+  }
+  EXPECT_EQ(rig->mpc.log().total(EventKind::mpc_non_finite), 1U);
+  EXPECT_EQ(first_time(rig->mpc.log(), EventKind::fallback_previous_plan), 600 * kMs);
+  EXPECT_EQ(rig->mpc.plans_published(), 9U);  // cycles 0..9 except 5
+  EXPECT_EQ(rig->servo.mode(), ServoMode::plan);
+  EXPECT_EQ(rig->servo.stop_reason(), StopReason::none);
+}
+
+TEST(MpcOverrun, AJobPastItsDeadlineIsAMissItsReleaseIsSkippedAndItsLatePlanDiscarded)
+{
+  // Cycle 5 (released at 0.5 s, deadline 0.6 s) needs 10 prediction units + 200 stalled + 16
+  // planning units = 226 units; at 2 units per frame that is 113 frames: it completes in the
+  // slice of frame 612, ending at 0.613 s, 13 ms late.
+  auto rig = scripted({5, 5, test::PlannerFault::stall, 200}, 2);
+  rig->executive.run_frames(1'000);
+  EXPECT_EQ(rig->mpc.deadline_misses(), 1U);
+  EXPECT_EQ(first_time(rig->mpc.log(), EventKind::mpc_deadline_miss), 600 * kMs);
+  EXPECT_EQ(rig->mpc.log().total(EventKind::mpc_release_skipped), 1U);
+  ASSERT_EQ(rig->mpc.overruns().total(), 1U);
+  EXPECT_EQ(rig->mpc.overruns()[0].task, TaskId::mpc);
+  EXPECT_EQ(rig->mpc.overruns()[0].frame, 5);
+  EXPECT_EQ(rig->mpc.overruns()[0].by_ns, 13 * kMs);
+  EXPECT_FALSE(rig->mpc.overruns()[0].aborted);
+  // Cycles 5 (late) and 6 (skipped) published nothing; frames at 0.6 s and 0.7 s ran on cycle 4's plan.
+  EXPECT_EQ(rig->mpc.previous_plan_fallbacks(), 2U);
+  EXPECT_EQ(rig->mpc.plans_published(), 8U);
+  EXPECT_EQ(rig->servo.asc_fallbacks(), 0U);
+  EXPECT_EQ(rig->servo.stop_reason(), StopReason::none);
+}
+
+TEST(MpcOverrun, AJobStillRunningAMajorFrameAfterItsDeadlineIsAbortedAndTheNextJobStarts)
+{
+  auto rig = scripted({5, 5, test::PlannerFault::stall, 1'000}, 4);
+  rig->executive.run_frames(1'000);
+  ASSERT_EQ(rig->mpc.overruns().total(), 1U);
+  EXPECT_TRUE(rig->mpc.overruns()[0].aborted);
+  EXPECT_EQ(rig->mpc.overruns()[0].frame, 5);
+  EXPECT_EQ(rig->mpc.overruns()[0].by_ns, 100 * kMs);
+  EXPECT_EQ(first_time(rig->mpc.log(), EventKind::mpc_aborted), 700 * kMs);
+  EXPECT_EQ(rig->mpc.plans_published(), 8U);  // cycle 7's job ran from the abort on
+  EXPECT_EQ(rig->servo.stop_reason(), StopReason::none);
+}
+
+// The stop decelerates every joint within its acceleration limit, then holds; the targets stay finite.
+void expect_controlled_stop(test::PandaRig<>& rig, StopReason reason, std::int64_t stop_tick_ns)
+{
+  EXPECT_EQ(rig.servo.stop_reason(), reason);
+  EXPECT_EQ(first_time(rig.servo.log(), EventKind::safety_stop), stop_tick_ns);
+  const models::Panda& model = test::panda_model();
+  auto previous = rig.arm.last_targets();
+  for (int f = 0; f < 500; ++f) {
+    rig.executive.run_frames(1);
+    const auto& now = rig.arm.last_targets();
+    for (std::size_t i = 0; i < 7; ++i) {
+      ASSERT_TRUE(std::isfinite(now[i].position) && std::isfinite(now[i].velocity));
+      // 1e-12: rounding of qd - clamp(qd, -a h, a h)
+      ASSERT_LE(std::abs(now[i].velocity - previous[i].velocity), model.qdd_max[i] * 1e-3 + 1e-12) << "joint " << i;
+    }
+    previous = now;
+  }
+  EXPECT_EQ(rig.servo.mode(), ServoMode::stopped);
+  for (std::size_t i = 0; i < 7; ++i) {
+    EXPECT_EQ(previous[i].velocity, 0.0);
+  }
+  rig.executive.run_frames(10);
+  for (std::size_t i = 0; i < 7; ++i) {
+    EXPECT_EQ(rig.arm.last_targets()[i].position, previous[i].position) << "holds";
+  }
+}
+
+TEST(SafetyMonitor, AJointReadingOutsideItsLimitTriggersTheControlledStop)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  rig->executive.run_frames(2'000);  // moving fast mid-trajectory
+  rig->arm.set_reading_offset(3, 3.0);  // joint 4 reads above q_max = -0.0698
+  rig->executive.run_frames(1);
+  EXPECT_EQ(rig->servo.mode(), ServoMode::stopping);
+  expect_controlled_stop(*rig, StopReason::joint_out_of_limits, 2'000 * kMs);
+}
+
+TEST(SafetyMonitor, ANanJointReadingTriggersTheControlledStopAndNoNanReachesTheHal)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  rig->executive.run_frames(2'000);
+  rig->arm.set_reading_offset(1, std::numeric_limits<double>::quiet_NaN());
+  rig->executive.run_frames(1);
+  expect_controlled_stop(*rig, StopReason::non_finite, 2'000 * kMs);
+}
+
+TEST(SafetyMonitor, AFollowingErrorAboveTheThresholdTriggersTheControlledStop)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  rig->executive.run_frames(1'500);
+  rig->arm.set_reading_offset(0, 0.04);  // below the 0.05 rad threshold: no stop
+  rig->executive.run_frames(10);
+  EXPECT_EQ(rig->servo.stop_reason(), StopReason::none);
+  rig->arm.set_reading_offset(0, 0.06);
+  rig->executive.run_frames(1);
+  expect_controlled_stop(*rig, StopReason::following_error, 1'510 * kMs);
+}
+
+TEST(SafetyMonitor, AHalFaultTriggersTheControlledStop)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  rig->executive.run_frames(3'000);
+  rig->arm.set_fault(5);
+  rig->executive.run_frames(1);
+  expect_controlled_stop(*rig, StopReason::hal_fault, 3'000 * kMs);
+}
+
+}  // namespace
+}  // namespace pkc::firmware

@@ -1,0 +1,41 @@
+// The Linux real-time backend with the real tasks: it runs every servo tick and releases the
+// MPC each major frame, whether or not the process may use SCHED_FIFO (it then reports
+// degraded instead of failing). Counts only: timing is never a pass/fail criterion here.
+
+#include "firmware/runtime/linux_realtime_executive.hpp"
+#include "tests/firmware/panda_rig.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+namespace pkc::firmware {
+namespace {
+
+TEST(LinuxRealtimeExecutive, RunsEveryServoTickAndEveryMpcReleaseEvenWhenDegraded)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  ASSERT_TRUE(rig->started);
+  linux_rt::RealtimeSettings settings;
+  linux_rt::LinuxRealtimeExecutive<panda::Servo, test::PandaRig<>::Mpc> exec(default_schedule(), rig->servo, &rig->mpc,
+                                                                            settings, 0);
+  const linux_rt::RealtimeRunReport report = exec.run_frames(300);
+  if (report.degraded()) {
+    std::printf("degraded: %s | %s | %s\n", report.servo_thread.warning, report.mpc_thread.warning,
+                report.memory.warning);
+  }
+  ASSERT_NE(report.servo_thread.status, linux_rt::ThreadStart::failed);
+  ASSERT_NE(report.mpc_thread.status, linux_rt::ThreadStart::failed);
+  EXPECT_EQ(report.stats.minor_frames, 300U);
+  EXPECT_EQ(rig->servo.ticks(), 300U);
+  EXPECT_EQ(rig->arm.writes(), 300U);
+  EXPECT_EQ(rig->mpc.cycles(), 3U);
+  for (const hal::JointTarget& t : rig->arm.last_targets()) {
+    EXPECT_TRUE(std::isfinite(t.position) && std::isfinite(t.velocity));
+  }
+}
+
+}  // namespace
+}  // namespace pkc::firmware

@@ -1,0 +1,132 @@
+// Release times on the virtual clock: exact counts and spacings, and when a plan becomes active.
+
+#include "firmware/executive/deterministic_executive.hpp"
+#include "tests/firmware/panda_rig.hpp"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <vector>
+
+namespace pkc::firmware {
+namespace {
+
+struct RecordingServo {
+  std::vector<std::int64_t> ticks;
+  void tick(std::int64_t t) { ticks.push_back(t); }
+};
+
+struct RecordingMpc {
+  std::vector<std::int64_t> releases;
+  int left = 0;
+  MpcRelease release(std::int64_t t)
+  {
+    releases.push_back(t);
+    left = 3;
+    return MpcRelease::started;
+  }
+  int step(int units, std::int64_t)
+  {
+    const int used = units < left ? units : left;
+    left -= used;
+    return used;
+  }
+  [[nodiscard]] bool busy() const { return left > 0; }
+};
+
+TEST(DeterministicExecutive, RunsTheServoTenThousandTimesAndTheMpcOneHundredTimesInTenSeconds)
+{
+  RecordingServo servo;
+  RecordingMpc mpc;
+  servo.ticks.reserve(10'000);
+  const NullStopwatch watch;
+  DeterministicExecutive<RecordingServo, RecordingMpc, NullStopwatch> exec(default_schedule(), servo, &mpc, watch, 0);
+  ASSERT_EQ(exec.validate(), ScheduleStatus::ok);
+  exec.run_frames(10'000);
+  ASSERT_EQ(servo.ticks.size(), 10'000U);
+  for (std::size_t k = 0; k < servo.ticks.size(); ++k) {
+    ASSERT_EQ(servo.ticks[k], static_cast<std::int64_t>(k) * 1'000'000) << "tick " << k;
+  }
+  ASSERT_EQ(mpc.releases.size(), 100U);
+  for (std::size_t k = 0; k < mpc.releases.size(); ++k) {
+    ASSERT_EQ(mpc.releases[k], static_cast<std::int64_t>(k) * 100'000'000) << "release " << k;
+  }
+  EXPECT_EQ(exec.stats().mpc_cycle.count(), 100U);
+  EXPECT_EQ(exec.stats().mpc_work_units, 300U);
+}
+
+TEST(DeterministicExecutive, HonoursAConfiguredMpcPeriodAndOffset)
+{
+  RecordingServo servo;
+  RecordingMpc mpc;
+  Schedule schedule = default_schedule(50'000'000);
+  schedule.tasks[1].offset_ns = 3'000'000;
+  ASSERT_EQ(schedule.validate(), ScheduleStatus::ok);
+  const NullStopwatch watch;
+  DeterministicExecutive<RecordingServo, RecordingMpc, NullStopwatch> exec(schedule, servo, &mpc, watch, 0);
+  exec.run_frames(1'000);
+  ASSERT_EQ(mpc.releases.size(), 20U);
+  EXPECT_EQ(mpc.releases.front(), 3'000'000);
+  EXPECT_EQ(mpc.releases.back(), 953'000'000);
+}
+
+TEST(PandaRuntime, RunsTheServoTenThousandTimesAndPublishesOnePlanPerMpcCycleInTenSeconds)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  ASSERT_TRUE(rig->started);
+  rig->executive.run_frames(10'000);
+  EXPECT_EQ(rig->servo.ticks(), 10'000U);
+  EXPECT_EQ(rig->arm.writes(), 10'000U);
+  EXPECT_EQ(rig->mpc.cycles(), 100U);
+  EXPECT_EQ(rig->executive.mpc_releases(), 100U);
+  EXPECT_EQ(rig->mpc.plans_published(), 100U);
+  EXPECT_EQ(rig->mpc.deadline_misses(), 0U);
+  EXPECT_EQ(rig->servo.mode(), ServoMode::plan);
+}
+
+// The plan published in major frame k (during [k T, (k+1) T)) is activated by the servo's tick at
+// exactly (k+1) T, and the servo's tick one millisecond earlier still ran the plan before it.
+TEST(PandaRuntime, PlanPublishedInFrameKBecomesActiveExactlyAtTheStartOfFrameKPlusOne)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  ASSERT_TRUE(rig->started);
+  constexpr std::int64_t kPeriod = 100'000'000;
+  std::vector<std::uint32_t> active_before(100, 0);
+  for (int f = 0; f < 10'000; ++f) {
+    const std::int64_t t = rig->executive.now_ns();
+    rig->executive.run_frames(1);
+    if ((t + 1'000'000) % kPeriod == 0) {
+      active_before[static_cast<std::size_t>((t + 1'000'000) / kPeriod) % 100] = rig->servo.active_sequence();
+    }
+  }
+  const auto& published = rig->mpc.log();
+  const auto& servo_log = rig->servo.log();
+  int checked = 0;
+  for (std::size_t i = 0; i < published.size(); ++i) {
+    if (published[i].kind != EventKind::plan_published) {
+      continue;
+    }
+    const std::uint32_t seq = published[i].detail;
+    const std::int64_t frame = published[i].t_ns / kPeriod;
+    // Completion is stamped at the end of its slice: a plan finished in the slice ending at
+    // (k+1) T belongs to frame k.
+    const std::int64_t frame_of_publish = (published[i].t_ns - 1) / kPeriod;
+    ASSERT_LE(frame - frame_of_publish, 1);
+    bool activated = false;
+    for (std::size_t j = 0; j < servo_log.size(); ++j) {
+      if (servo_log[j].kind == EventKind::plan_activated && servo_log[j].detail == seq) {
+        EXPECT_EQ(servo_log[j].t_ns, (frame_of_publish + 1) * kPeriod) << "plan " << seq;
+        activated = true;
+      }
+    }
+    EXPECT_TRUE(activated || frame_of_publish == 99) << "plan " << seq << " never activated";
+    if (frame_of_publish + 1 < 100) {
+      EXPECT_EQ(active_before[static_cast<std::size_t>(frame_of_publish + 1)], seq - 1) << "plan " << seq;
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 100);
+}
+
+}  // namespace
+}  // namespace pkc::firmware
