@@ -10,6 +10,13 @@ option(PKC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PKC_BUILD_BENCHMARKS "Build Google Benchmark micro-benchmarks and the benchmark tools" ON)
 option(PKC_BUILD_TOOLS "Build host tools (demo, replay, benchmark tool)" ON)
 option(PKC_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+# Cross builds for a bare-metal target compile the core only (no OS: no drivers, tools or tests).
+option(PKC_CORE_ONLY "Build only the core libraries (control, optim, executive)" OFF)
+if(PKC_CORE_ONLY)
+  set(PKC_BUILD_TESTS OFF)
+  set(PKC_BUILD_BENCHMARKS OFF)
+  set(PKC_BUILD_TOOLS OFF)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
@@ -24,7 +31,9 @@ define_property(GLOBAL PROPERTY PKC_CORE_SOURCES
 
 add_subdirectory(optim)
 add_subdirectory(control)
-add_subdirectory(hal)
+if(NOT PKC_CORE_ONLY)
+  add_subdirectory(hal)
+endif()
 add_subdirectory(firmware)
 
 # The core under its own rules: no exceptions, no RTTI, warnings are errors.

@@ -3,11 +3,9 @@
 // is also solved by NLopt SLSQP on the very same problem (same horizon data, same initial guess,
 // same analytic gradients), so the solve-time comparison is side by side, cycle by cycle.
 
-#include "control/models/panda.hpp"
 #include "control/pkc/executed_motion.hpp"
-#include "control/pkc/predictive_controller.hpp"
 #include "control/pkc/receding_horizon.hpp"
-#include "control/pkc/weighted_objective.hpp"
+#include "control/scenarios/panda_manipulability.hpp"
 #include "firmware/tools/bench/benchmarks.hpp"
 #include "firmware/tools/bench/nlopt_slsqp.hpp"
 #include "firmware/tools/bench/report.hpp"
@@ -22,31 +20,19 @@ namespace pkc::bench {
 namespace {
 
 constexpr auto panda = models::panda();
-constexpr int kNodes = 15;  // T_PKC = 1.5 s, h_PKC = 0.1 s
+namespace b3 = scenarios::panda_manipulability;
 using Vec7 = Eigen::Matrix<double, 7, 1>;
-using Objective = WeightedObjective<7, 6, 6>;
-using Controller = PredictiveController<models::Panda, kNodes, IkLevel::velocity, LimitRows{true, true, false}, Objective>;
+using Objective = b3::Objective;
+using Controller = b3::Controller;
 using Motion = ExecutedMotion<models::Panda, IkLevel::velocity, Objective>;
-const Objective kCost{{0.0, 0.0, 0.001, -1.0, 0.3}};  // l = -l_MM + 0.001 l_u
-constexpr double kDuration = 6.0;
+const Objective kCost = b3::objective();
+constexpr double kDuration = b3::duration;
 constexpr double kMpcPeriod = 0.1;
-constexpr double kAscGain = 50.0;
+constexpr double kAscGain = b3::asc_gain;
 
 double ms_since(std::chrono::steady_clock::time_point t0)
 {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-PredictiveControllerSettings pkc_settings(InitialGuess guess)
-{
-  PredictiveControllerSettings s;
-  s.initial_guess = guess;
-  s.asc_gain = kAscGain;
-  s.sqp.max_iterations = 50;
-  s.sqp.stationarity_tolerance = 1e-6;
-  s.sqp.complementarity_tolerance = 1e-6;
-  s.sqp.feasibility_tolerance = 1e-8;
-  return s;
 }
 
 struct Trace {
@@ -102,7 +88,7 @@ struct PkcRun {
 
 PkcRun run_pkc(const StraightLineTrajectory<6>& line, InitialGuess guess, bool with_slsqp, const std::string& name)
 {
-  auto controller = std::make_unique<Controller>(panda, kCost, PkcSettings{}, pkc_settings(guess));
+  auto controller = std::make_unique<Controller>(panda, kCost, PkcSettings{}, b3::controller_settings(guess));
   Motion motion(panda, kCost, PkcSettings{}, Vec7(panda.q_comfort.data()), 1e-3);
   PkcRun run;
   auto solve_hook = [&](int cycle, auto&& solve) {
@@ -153,9 +139,9 @@ PkcRun run_pkc(const StraightLineTrajectory<6>& line, InitialGuess guess, bool w
 std::string run_b3_manipulability(const BenchOptions& options)
 {
   ChainEvaluation<7, 6> e;
-  evaluate_chain(panda, Vec7(panda.q_comfort.data()), {}, Derivatives::none, e);
+  evaluate_chain(panda, b3::start(), {}, Derivatives::none, e);
   const double m0 = e.pinv.manipulability;
-  const StraightLineTrajectory<6> line(e.pose, Eigen::Vector3d(0.15, 0.55, 0.20), kDuration);
+  const StraightLineTrajectory<6> line = b3::trajectory();
 
   const LocalRun rmrc = run_local(line, 0.0);
   const LocalRun asc = run_local(line, kAscGain);

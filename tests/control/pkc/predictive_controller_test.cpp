@@ -1,11 +1,9 @@
 // The PKC in MPC mode on benchmark B3 (panda-manipulability): behaviour, continuity between
 // horizons and determinism. Timing is the benchmark's business, not this test's.
 
-#include "control/models/panda.hpp"
 #include "control/pkc/executed_motion.hpp"
-#include "control/pkc/predictive_controller.hpp"
 #include "control/pkc/receding_horizon.hpp"
-#include "control/pkc/weighted_objective.hpp"
+#include "control/scenarios/panda_manipulability.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,22 +15,14 @@ namespace {
 
 constexpr auto panda = models::panda();
 using Vec7 = Eigen::Matrix<double, 7, 1>;
-using Objective = WeightedObjective<7, 6, 6>;
-using Controller = PredictiveController<models::Panda, 15, IkLevel::velocity, LimitRows{true, true, false}, Objective>;
+namespace b3 = scenarios::panda_manipulability;
+using Objective = b3::Objective;
+using Controller = b3::Controller;
 using Motion = ExecutedMotion<models::Panda, IkLevel::velocity, Objective>;
 
-const Objective kB3Cost{{0.0, 0.0, 0.001, -1.0, 0.3}};  // l = -l_MM + 0.001 l_u
+const Objective kB3Cost = b3::objective();
 
-PredictiveControllerSettings b3_settings(InitialGuess guess)
-{
-  PredictiveControllerSettings s;
-  s.initial_guess = guess;
-  s.sqp.max_iterations = 50;
-  s.sqp.stationarity_tolerance = 1e-6;
-  s.sqp.complementarity_tolerance = 1e-6;
-  s.sqp.feasibility_tolerance = 1e-8;
-  return s;
-}
+PredictiveControllerSettings b3_settings(InitialGuess guess) { return b3::controller_settings(guess); }
 
 struct B3Run {
   double m0 = 0.0;
@@ -47,9 +37,8 @@ struct B3Run {
 B3Run run_b3(InitialGuess guess)
 {
   auto controller = std::make_unique<Controller>(panda, kB3Cost, PkcSettings{}, b3_settings(guess));
-  const Vec7 q0(panda.q_comfort.data());
-  Motion motion(panda, kB3Cost, PkcSettings{}, q0, 1e-3);
-  const StraightLineTrajectory<6> line(motion.evaluation().pose, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0);
+  Motion motion(panda, kB3Cost, PkcSettings{}, b3::start(), 1e-3);
+  const StraightLineTrajectory<6> line = b3::trajectory();
   B3Run run;
   run.m0 = motion.evaluation().pinv.manipulability;
   run.m_min = run.m0;
@@ -115,10 +104,8 @@ TEST(PredictiveControllerB3, IsBitForBitDeterministic)
 
 TEST(PredictiveController, SlicedSolveEqualsOneCallSolve)
 {
-  const Vec7 q0(panda.q_comfort.data());
-  ChainEvaluation<7, 6> e;
-  evaluate_chain(panda, q0, {}, Derivatives::none, e);
-  const StraightLineTrajectory<6> line(e.pose, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0);
+  const Vec7 q0 = b3::start();
+  const StraightLineTrajectory<6> line = b3::trajectory();
   auto whole = std::make_unique<Controller>(panda, kB3Cost, PkcSettings{}, b3_settings(InitialGuess::asc));
   auto sliced = std::make_unique<Controller>(panda, kB3Cost, PkcSettings{}, b3_settings(InitialGuess::asc));
   ASSERT_EQ(whole->solve(line, 3.0, q0, Vec7::Zero(), Vec7::Zero()), PlannerStatus::done);
