@@ -77,11 +77,11 @@ public:
     upper.setConstant(inf);
     for (int k = 1; k < K; ++k) {
       for (int i = 0; i < N; ++i) {
-        if (Limits.position) {
+        if constexpr (Limits.position) {
           lower(q_col(k) + i) = model_.q_min[at(i)];
           upper(q_col(k) + i) = model_.q_max[at(i)];
         }
-        if (!velocity_level && Limits.velocity) {
+        if constexpr (!velocity_level && Limits.velocity) {
           lower(qd_col(k) + i) = -model_.qd_max[at(i)];
           upper(qd_col(k) + i) = model_.qd_max[at(i)];
         }

@@ -3,6 +3,7 @@
 // real object code. No Linux header may be reached from here.
 
 #include "firmware/executive/panda_runtime.hpp"
+#include "firmware/tasks/pkc_planner.hpp"
 
 namespace pkc::firmware {
 
@@ -13,6 +14,13 @@ template class AscPlanner<panda::kJoints, panda::kTaskDim, panda::kCapsules, pan
 template class MpcTask<panda::kJoints, panda::kTaskDim, panda::kCapsules, panda::kPlanNodes, panda::Planner,
                        panda::Trajectory>;
 template class DeterministicExecutive<panda::Servo, panda::Mpc, NullStopwatch>;
+template class TripleBuffer<panda::PkcPlan>;
+template class ServoTask<panda::kJoints, panda::kTaskDim, panda::kCapsules, panda::kPkcNodes, panda::Trajectory>;
+template class PkcPlanner<models::Panda, panda::kPkcNodes, pkc::IkLevel::velocity, LimitRows{true, true, false},
+                          panda::PkcObjective>;
+template class MpcTask<panda::kJoints, panda::kTaskDim, panda::kCapsules, panda::kPkcNodes, panda::PkcPlanner,
+                       panda::Trajectory>;
+template class DeterministicExecutive<panda::PkcServo, panda::PkcMpc, NullStopwatch>;
 template class EventLog<256>;
 template class OverrunLog<64>;
 

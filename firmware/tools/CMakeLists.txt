@@ -12,7 +12,17 @@ else()
   message(STATUS "NLopt not found: pkc-bench (which compares against NLopt SLSQP) is not built")
 endif()
 
+# The Panda session shared by pkc-demo and pkc-replay (loopback, recording, replay) and the run report.
+find_package(nlohmann_json 3 REQUIRED)
+add_library(pkc_panda_session STATIC panda_session.cpp run_report.cpp bench/machine.cpp)
+target_link_libraries(pkc_panda_session PUBLIC pkc_firmware pkc_hal_sim pkc_hal_can
+  PRIVATE nlohmann_json::nlohmann_json pkc_warnings)
+
 # Loopback-simulation demo (the sim preset's run-demo target runs it).
 add_executable(pkc-demo pkc_demo.cpp)
-target_link_libraries(pkc-demo PRIVATE pkc_firmware pkc_hal_sim pkc_warnings)
+target_link_libraries(pkc-demo PRIVATE pkc_panda_session pkc_warnings)
 add_custom_target(run-demo COMMAND pkc-demo DEPENDS pkc-demo USES_TERMINAL)
+
+# Replays recorded CAN logs against the controller and reports the first differing frame.
+add_executable(pkc-replay pkc_replay.cpp)
+target_link_libraries(pkc-replay PRIVATE pkc_panda_session pkc_warnings)

@@ -1,200 +1,150 @@
 // Loopback-simulation demo for the Panda: the panda-manipulability scenario
 // (shared/spec/scenarios.md) for 6 s on the deterministic executive, with the servo talking
 // CiA 402 over two simulated CAN FD buses to seven simulated drives (hal/sim), once each with
-// RMRC, servo-side ASC (k = 50) and the MPC running the ASC planner. Prints one row per run:
-// manipulability, task tracking error (from the measured joint positions), fallbacks, deadline
-// misses and the servo/MPC execution-time statistics of this machine.
+// RMRC, servo-side ASC (k = 50), the MPC running the ASC planner and the MPC running the PKC.
+// Prints one row per run: manipulability, task tracking error (from the measured joint
+// positions), fallbacks, deadline misses and the servo/MPC execution-time statistics of this
+// machine. --report writes them (with histograms) to a file, --record the CAN traffic.
 
-#include "control/kinematics/forward_kinematics.hpp"
-#include "firmware/executive/deterministic_executive.hpp"
-#include "firmware/executive/panda_runtime.hpp"
-#include "firmware/runtime/steady_stopwatch.hpp"
-#include "hal/canopen/canopen_joint_interface.hpp"
-#include "hal/canopen/panda_network.hpp"
-#include "hal/sim/loopback_drive_network.hpp"
+#include "firmware/tools/panda_session.hpp"
+#include "firmware/tools/run_report.hpp"
 
-#include <algorithm>
+#include <array>
 #include <cstdio>
-#include <memory>
+#include <cstdlib>
+#include <string>
+#include <string_view>
+#include <vector>
 
 namespace {
 
-using namespace pkc;
-using namespace pkc::firmware;
+using namespace pkc::tools;
 
-constexpr models::Panda kPanda = models::panda();
-constexpr std::int64_t kMs = 1'000'000;
-constexpr std::int64_t kRunFrames = 6'000;
+constexpr const char* kUsage =
+    "usage: pkc-demo [--method rmrc|asc|asc-planner|pkc]... [--duration SECONDS] [--report FILE] [--record DIR]\n"
+    "\n"
+    "Runs the panda-manipulability scenario over the CiA 402 loopback (2 CAN FD buses, 7 drives) on the\n"
+    "deterministic executive, once per method (default: all four), and prints one row per method.\n"
+    "  --method M        run only M (repeatable): rmrc, asc (servo-side ASC k = 50), asc-planner (MPC with\n"
+    "                    the ASC planner), pkc (MPC with the PKC)\n"
+    "  --duration S      seconds of the scenario after the drives are up (default 6)\n"
+    "  --report FILE     write the run report: JSON if FILE ends in .json, else markdown\n"
+    "  --record DIR      write one candump -l log per bus and method: DIR/<method>-can0.log, DIR/<method>-can1.log\n"
+    "                    (replay them with pkc-replay --method <method> DIR/<method>-can*.log)\n";
 
-// The HAL's CANopen joint interface with the simulated network advanced to each read.
-class LoopbackJoints final : public hal::JointInterface<7> {
-public:
-  LoopbackJoints()
-      : network_(hal::canopen::kPandaBuses, hal::canopen::kPandaDrives,
-                 [](std::size_t joint, hal::sim::SimulatedDriveConfig& config) {
-                   config.initial_position = kPanda.q_comfort[joint];
-                   config.position_min = kPanda.q_min[joint] - 0.05;
-                   config.position_max = kPanda.q_max[joint] + 0.05;
-                   config.velocity_limit = kPanda.qd_max[joint] * 1.1;
-                 }),
-        joints_(hal::canopen::kPandaBuses, network_.master_ports(), hal::canopen::kPandaDrives,
-                hal::canopen::kPandaTiming)
-  {
-  }
-
-  // Power-on to operation enabled, holding the measured pose; returns the time it is ready, or -1.
-  std::int64_t bring_up()
-  {
-    if (joints_.start(0) != hal::canopen::BusLoadStatus::ok) {
-      return -1;
-    }
-    joints_.request(hal::JointRequest::enable);
-    std::array<hal::JointState, 7> states{};
-    std::array<hal::JointTarget, 7> hold{};
-    for (std::int64_t t = 0; t < 2'000 * kMs; t += kMs) {
-      read(t, states);
-      for (std::size_t i = 0; i < 7; ++i) {
-        hold[i] = hal::JointTarget{states[i].valid ? states[i].position : kPanda.q_comfort[i], 0.0};
-      }
-      write(t, hold);
-      if (joints_.ready() && std::all_of(states.begin(), states.end(), [](const hal::JointState& s) { return s.valid; })) {
-        return t + kMs;
-      }
-    }
-    return -1;
-  }
-
-  void read(std::int64_t now_ns, std::array<hal::JointState, 7>& states) override
-  {
-    network_.advance_to(now_ns);
-    joints_.read(now_ns, states);
-    last_states_ = states;
-  }
-  void write(std::int64_t now_ns, const std::array<hal::JointTarget, 7>& targets) override { joints_.write(now_ns, targets); }
-  void request(hal::JointRequest request) override { joints_.request(request); }
-  [[nodiscard]] hal::JointHealth health(std::size_t joint) const override { return joints_.health(joint); }
-  [[nodiscard]] bool ready() const override { return joints_.ready(); }
-  [[nodiscard]] const std::array<hal::JointState, 7>& last_states() const { return last_states_; }
-
-private:
-  hal::sim::LoopbackDriveNetwork network_;
-  hal::canopen::CanopenJointInterface<7> joints_;
-  std::array<hal::JointState, 7> last_states_{};
+struct Options {
+  std::vector<Method> methods;
+  double duration_s = 6.0;
+  std::string report;
+  std::string record;
 };
 
-enum class Method { rmrc, asc, asc_planner };
-
-struct Row {
-  const char* name = "";
-  double m0 = 0.0;
-  double m_min = 1e9;
-  double t_m_min = 0.0;
-  double max_tracking_error = 0.0;  // |w_d - w(q_measured)| position, after the drives caught up
-  std::uint32_t previous_plan_fallbacks = 0;
-  std::uint32_t asc_fallbacks = 0;
-  std::uint32_t deadline_misses = 0;
-  std::uint32_t plans = 0;
-  bool stopped = false;
-  ExecutiveStats stats;
-};
-
-// Static storage, as on the target: the tasks are built once per run, outside the loop.
-struct Runtime {
-  panda::PlanBuffer plans;
-  panda::SnapshotBuffer snapshots;
-};
-
-Row run(Method method)
+bool parse(int argc, char** argv, Options& o)
 {
-  Row row;
-  row.name = method == Method::rmrc ? "RMRC" : (method == Method::asc ? "ASC k=50 (servo)" : "ASC planner (MPC)");
-  auto joints = std::make_unique<LoopbackJoints>();
-  const std::int64_t t0 = joints->bring_up();
-  if (t0 < 0) {
-    std::fprintf(stderr, "%s: drives did not come up\n", row.name);
-    row.stopped = true;
-    return row;
-  }
-  ChainEvaluation<7, 6> eval;
-  const Eigen::Matrix<double, 7, 1> q_cmf(kPanda.q_comfort.data());
-  evaluate_chain(kPanda, q_cmf, PseudoInverseSettings{}, Derivatives::none, eval);
-  const panda::Trajectory trajectory(eval.pose, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0);
-  const panda::Reference reference{&trajectory, t0};
-
-  ServoSettings servo_settings;
-  servo_settings.expect_plans = method == Method::asc_planner;
-  servo_settings.fallback = method == Method::rmrc ? AscLaw{} : manipulability_asc(50.0);
-  AscPlannerSettings planner_settings;
-  planner_settings.law = manipulability_asc(50.0);
-
-  auto runtime = std::make_unique<Runtime>();
-  auto servo = std::make_unique<panda::Servo>(kPanda, reference, servo_settings, *joints, runtime->plans, runtime->snapshots);
-  auto planner = std::make_unique<panda::Planner>(kPanda, reference, planner_settings);
-  auto mpc = std::make_unique<panda::Mpc>(kPanda, reference, servo_settings, MpcTaskSettings{}, *planner, runtime->plans,
-                                          runtime->snapshots);
-  const SteadyStopwatch watch;
-  DeterministicExecutive<panda::Servo, panda::Mpc, SteadyStopwatch> executive(
-      default_schedule(), *servo, method == Method::asc_planner ? mpc.get() : nullptr, watch, t0);
-  if (servo->start(t0) != ServoStartStatus::ok) {
-    std::fprintf(stderr, "%s: servo did not start\n", row.name);
-    row.stopped = true;
-    return row;
-  }
-  for (std::int64_t k = 0; k < kRunFrames; ++k) {
-    const std::int64_t t = executive.now_ns();
-    executive.run_frames(1);
-    const double m = servo->manipulability();
-    if (k == 0) {
-      row.m0 = m;
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(kUsage, stdout);
+      std::exit(0);
+    } else if (arg == "--method" && has_value) {
+      const auto m = parse_method(argv[++i]);
+      if (!m) {
+        std::fprintf(stderr, "pkc-demo: unknown method '%s'\n", argv[i]);
+        return false;
+      }
+      o.methods.push_back(*m);
+    } else if (arg == "--duration" && has_value) {
+      char* end = nullptr;
+      o.duration_s = std::strtod(argv[++i], &end);
+      if (end == argv[i] || *end != '\0' || !(o.duration_s > 0.0) || o.duration_s > 3600.0) {
+        std::fprintf(stderr, "pkc-demo: --duration needs seconds in (0, 3600], got '%s'\n", argv[i]);
+        return false;
+      }
+    } else if (arg == "--report" && has_value) {
+      o.report = argv[++i];
+    } else if (arg == "--record" && has_value) {
+      o.record = argv[++i];
+    } else {
+      std::fprintf(stderr, "pkc-demo: unexpected argument '%s'\n", argv[i]);
+      return false;
     }
-    if (m < row.m_min) {
-      row.m_min = m;
-      row.t_m_min = static_cast<double>(t - t0) * 1e-9;
-    }
-    Eigen::Matrix<double, 7, 1> q_measured;
-    for (int i = 0; i < 7; ++i) {
-      q_measured(i) = joints->last_states()[static_cast<std::size_t>(i)].position;
-    }
-    FrameKinematics<7> frames;
-    forward_kinematics(kPanda, q_measured, frames);
-    // The sample read at t was taken at the previous SYNC and lags the command by ~2 ms.
-    const double error = (reference.at(t - 2 * kMs).pose.position - flange_pose(frames).position).norm();
-    row.max_tracking_error = std::max(row.max_tracking_error, k >= 2 ? error : 0.0);
   }
-  row.previous_plan_fallbacks = mpc->previous_plan_fallbacks();
-  row.asc_fallbacks = servo->asc_fallbacks();
-  row.deadline_misses = mpc->deadline_misses();
-  row.plans = mpc->plans_published();
-  row.stopped = servo->stop_reason() != StopReason::none;
-  row.stats = executive.stats();
-  return row;
+  if (o.methods.empty()) {
+    o.methods.assign(std::begin(kAllMethods), std::end(kAllMethods));
+  }
+  return true;
 }
 
 double us(std::int64_t ns) { return static_cast<double>(ns) * 1e-3; }
 
 }  // namespace
 
-int main()
+int main(int argc, char** argv)
 {
-  std::printf("pkc-demo: panda-manipulability, 6 s, 1 kHz servo over CiA 402 loopback (2 CAN FD buses, 7 drives),\n"
-              "MPC period 100 ms, 16-node plans (T_PKC = 1.5 s), deterministic executive (virtual clock)\n\n");
-  const Row rows[] = {run(Method::rmrc), run(Method::asc), run(Method::asc_planner)};
-  std::printf("%-18s %8s %8s %7s %6s %10s %6s %6s %6s %5s | %-24s | %-24s\n", "method", "m0", "m_min", "% m0", "t[s]",
-              "track[mm]", "plans", "fb_pl", "fb_asc", "miss", "servo us med/p99/max", "MPC cycle us med/p99/max");
-  for (const Row& r : rows) {
-    std::printf("%-18s %8.4f %8.4f %6.1f%% %6.2f %10.3f %6u %6u %6u %5u | %7.1f %7.1f %8.1f | %7.0f %7.0f %8.0f%s\n",
-                r.name, r.m0, r.m_min, 100.0 * r.m_min / r.m0, r.t_m_min, 1e3 * r.max_tracking_error, r.plans,
-                r.previous_plan_fallbacks, r.asc_fallbacks, r.deadline_misses, us(r.stats.servo.median_ns()),
-                us(r.stats.servo.p99_ns()), us(r.stats.servo.max_ns()), us(r.stats.mpc_cycle.median_ns()),
-                us(r.stats.mpc_cycle.p99_ns()), us(r.stats.mpc_cycle.max_ns()), r.stopped ? "  STOPPED" : "");
+  Options options;
+  if (!parse(argc, argv, options)) {
+    std::fputs(kUsage, stderr);
+    return 2;
   }
-  std::printf("\nspec reference (RMRC, ideal joints): m0 = 0.0802, minimum 22.8 %% at t = 3.97 s; ASC k = 50: 40.9 %%.\n"
-              "servo time includes the CAN loopback simulation of the read; medians/p99 from a log-linear\n"
-              "histogram (within 6.25 %%). fb_pl: frames run on the previous plan; fb_asc: switches to ASC.\n");
-  for (const Row& r : rows) {
-    if (r.stopped) {
+  const auto duration_ns = static_cast<std::int64_t>(options.duration_s * 1e9 + 0.5);
+  std::printf("pkc-demo: panda-manipulability, %.2f s, 1 kHz servo over CiA 402 loopback (2 CAN FD buses, 7 drives),\n"
+              "MPC period 100 ms, ASC planner 16-node plans (T = 1.5 s), PKC 15-node plans (T_PKC = 1.4 s),\n"
+              "deterministic executive (virtual clock)\n\n",
+              options.duration_s);
+  RunReport report;
+  report.title = "pkc-demo run report";
+  std::array<char, 32> duration{};
+  std::snprintf(duration.data(), duration.size(), "%.3g", options.duration_s);
+  report.scenario = std::string("panda-manipulability (shared/spec/scenarios.md), ") + duration.data() +
+                    " s after bring-up, 1 kHz servo over the CiA 402 loopback (2 CAN FD buses, 7 drives), "
+                    "MPC period 100 ms, deterministic executive";
+  report.machine = machine_name();
+  bool failed = false;
+  for (const Method method : options.methods) {
+    LoopbackBackend backend;
+    std::string error;
+    if (!options.record.empty() && !backend.record_to(options.record, std::string(method_option(method)) + "-", error)) {
+      std::fprintf(stderr, "pkc-demo: %s\n", error.c_str());
       return 1;
     }
+    SessionResult r = run_session(method, backend, duration_ns);
+    if (!r.came_up) {
+      std::fprintf(stderr, "%s: drives did not come up\n", method_label(method));
+    }
+    if (!options.record.empty() && backend.record_failures() != 0) {
+      std::fprintf(stderr, "pkc-demo: %u frames of %s could not be logged\n", backend.record_failures(), method_label(method));
+      failed = true;
+    }
+    failed = failed || !r.came_up || !r.stop_reason.empty();
+    report.runs.push_back(std::move(r));
   }
-  return 0;
+  std::printf("%-18s %8s %8s %7s %6s %10s %6s %6s %6s %5s | %-24s | %-24s\n", "method", "m0", "m_min", "% m0", "t[s]",
+              "track[mm]", "plans", "fb_pl", "fb_asc", "miss", "servo us med/p99/max", "MPC cycle us med/p99/max");
+  for (const SessionResult& r : report.runs) {
+    std::printf("%-18s %8.4f %8.4f %6.1f%% %6.2f %10.3f %6u %6u %6u %5u | %7.1f %7.1f %8.1f | %7.0f %7.0f %8.0f%s%s\n",
+                method_label(r.method), r.m0, r.m_min, r.m0 > 0.0 ? 100.0 * r.m_min / r.m0 : 0.0, r.t_m_min,
+                1e3 * r.max_tracking_error, r.plans, r.previous_plan_fallbacks, r.asc_fallbacks, r.deadline_misses,
+                us(r.stats.servo.median_ns()), us(r.stats.servo.p99_ns()), us(r.stats.servo.max_ns()),
+                us(r.stats.mpc_cycle.median_ns()), us(r.stats.mpc_cycle.p99_ns()), us(r.stats.mpc_cycle.max_ns()),
+                r.stop_reason.empty() ? "" : "  STOPPED: ", r.stop_reason.c_str());
+  }
+  std::printf("\nspec reference (RMRC, ideal joints): m0 = 0.0802, minimum 22.8 %% at t = 3.97 s; ASC k = 50: 40.9 %%;\n"
+              "PKC (independent implementation, benchmarks.md B3): 55.9 %%.\n"
+              "servo time includes the CAN loopback simulation of the read; medians/p99 from a log-linear\n"
+              "histogram (within 6.25 %%). fb_pl: frames run on the previous plan; fb_asc: switches to ASC.\n"
+              "machine: %s\n",
+              report.machine.c_str());
+  if (!options.report.empty()) {
+    std::string error;
+    if (!write_run_report(report, options.report, error)) {
+      std::fprintf(stderr, "pkc-demo: %s\n", error.c_str());
+      return 1;
+    }
+    std::printf("report: %s\n", options.report.c_str());
+  }
+  if (!options.record.empty()) {
+    std::printf("CAN logs: %s/<method>-can0.log, <method>-can1.log\n", options.record.c_str());
+  }
+  return failed ? 1 : 0;
 }

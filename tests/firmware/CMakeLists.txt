@@ -7,3 +7,11 @@ pkc_add_test(firmware_runtime_test
   SOURCES determinism_test.cpp fault_injection_test.cpp servo_test.cpp no_heap_test.cpp
   LIBS pkc_firmware)
 pkc_add_test(firmware_realtime_test SOURCES linux_realtime_test.cpp LIBS pkc_firmware_runtime LABELS concurrency)
+pkc_add_test(firmware_pkc_planner_test SOURCES pkc_planner_test.cpp LIBS pkc_firmware)
+if(TARGET pkc_panda_session)
+  pkc_add_test(firmware_replay_test SOURCES replay_test.cpp LIBS pkc_panda_session)
+  target_compile_definitions(firmware_replay_test PRIVATE PKC_REPLAY_EXECUTABLE="$<TARGET_FILE:pkc-replay>")
+  add_dependencies(firmware_replay_test pkc-replay)
+  find_package(nlohmann_json 3 REQUIRED)
+  pkc_add_test(firmware_run_report_test SOURCES run_report_test.cpp LIBS pkc_panda_session nlohmann_json::nlohmann_json)
+endif()

@@ -206,6 +206,23 @@ TEST(ConjugateGradient, StopsAtTheEvaluationBudget)
   EXPECT_EQ(p.value_calls, 10);
 }
 
+TEST(ConjugateGradient, EveryBudgetLeavesAConsistentIterate)
+{
+  // Whichever evaluation the budget cuts (trial, refinement or gradient), x, f and grad match.
+  for (int budget = 2; budget < 30; ++budget) {
+    Unconstrained<test::hs::Rosenbrock> p;
+    ConjugateGradientSettings s = tight();
+    s.max_evaluations = budget;
+    ConjugateGradient<decltype(p)> cg(s);
+    ASSERT_EQ(cg.solve(p, test::hs::Rosenbrock::start()), SolveStatus::budget_reached);
+    double f = 0.0;
+    Vector<2> grad;
+    ASSERT_TRUE(p.evaluate_gradient(cg.x(), f, grad));
+    EXPECT_EQ(f, cg.objective()) << "budget " << budget;
+    EXPECT_TRUE((grad.array() == cg.gradient().array()).all()) << "budget " << budget;
+  }
+}
+
 TEST(ConjugateGradient, ReportsAStartThatCannotBeEvaluated)
 {
   NowhereDefined p;

@@ -58,4 +58,32 @@ TEST(CholeskyInverseTranspose, GivesTheInverseOfTheMatrix)
   EXPECT_LT((J * J.transpose() * A - Matrix<3, 3>::Identity()).lpNorm<Eigen::Infinity>(), 1e-14);
 }
 
+TEST(CholeskyInverseTranspose, InPlaceFormEqualsTheTwoBufferForm)
+{
+  Matrix<4, 4> M;
+  M << 1.0, 0.3, -0.2, 0.5, 0.1, 2.0, 0.4, -0.3, -0.6, 0.2, 1.5, 0.7, 0.3, -0.1, 0.2, 1.2;
+  const Matrix<4, 4> A = M * M.transpose() + 0.5 * Matrix<4, 4>::Identity();
+  Matrix<4, 4> L = A;
+  ASSERT_TRUE(pkc::linalg::cholesky_factor(L));
+  Matrix<4, 4> J;
+  pkc::linalg::cholesky_inverse_transpose(L, J);
+  Matrix<4, 4> Z = A;
+  ASSERT_TRUE(pkc::linalg::cholesky_inverse_transpose_in_place(Z));
+  // Both are L^{-T} by substitutions of at most 4 terms on order-1 data: a few ulps apart.
+  EXPECT_LT((Z - J).lpNorm<Eigen::Infinity>(), 1e-14);
+  EXPECT_LT((Z * Z.transpose() * A - Matrix<4, 4>::Identity()).lpNorm<Eigen::Infinity>(), 1e-14);
+  for (int i = 1; i < 4; ++i) {
+    for (int j = 0; j < i; ++j) {
+      EXPECT_EQ(Z(i, j), 0.0);  // upper triangular
+    }
+  }
+}
+
+TEST(CholeskyInverseTranspose, InPlaceFormRejectsAnIndefiniteMatrix)
+{
+  Matrix<2, 2> A;
+  A << 1.0, 2.0, 2.0, 1.0;
+  EXPECT_FALSE(pkc::linalg::cholesky_inverse_transpose_in_place(A));
+}
+
 }  // namespace

@@ -133,6 +133,36 @@ TEST(DualActiveSetQp, SatisfiesKktConditionsOnRandomFeasibleProblems)
   }
 }
 
+TEST(DualActiveSetQp, InverseFactorOfAnyOrthogonalFormGivesTheSameSolution)
+{
+  // J = L^{-T} Q with Q a Householder reflection: J J^T = H^{-1} as for L^{-T}, so the QP (which
+  // is strictly convex, its solution unique) must return the same step and multipliers, up to
+  // rounding of order cond(H) eps ~ 1e-13 for these data.
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const RandomQp qp = make_random_qp(seed);
+    DualActiveSetQp<n, me, mi> reference;
+    ASSERT_TRUE(reference.set_hessian(qp.H));
+    ASSERT_EQ(reference.solve(qp.view(), QpOptions{}), QpStatus::solved);
+    Matrix<n, n> L = qp.H;
+    ASSERT_TRUE(pkc::linalg::cholesky_factor(L));
+    Matrix<n, n> J;
+    pkc::linalg::cholesky_inverse_transpose(L, J);
+    SplitMix rng(1000 + seed);
+    Vector<n> v;
+    for (int i = 0; i < n; ++i) {
+      v(i) = rng.uniform(-1.0, 1.0);
+    }
+    const Matrix<n, n> Q = Matrix<n, n>::Identity() - 2.0 * v * v.transpose() / v.squaredNorm();
+    DualActiveSetQp<n, me, mi> solver;
+    solver.set_inverse_factor(J * Q);
+    ASSERT_EQ(solver.solve(qp.view(), QpOptions{}), QpStatus::solved) << "seed " << seed;
+    EXPECT_LT((solver.d() - reference.d()).lpNorm<Eigen::Infinity>(), kKktTolerance) << "seed " << seed;
+    EXPECT_LT((solver.mu() - reference.mu()).lpNorm<Eigen::Infinity>(), kKktTolerance) << "seed " << seed;
+    EXPECT_LT((solver.lambda() - reference.lambda()).lpNorm<Eigen::Infinity>(), kKktTolerance) << "seed " << seed;
+    EXPECT_LT(kkt_residuals(qp, solver).stationarity, kKktTolerance) << "seed " << seed;
+  }
+}
+
 TEST(DualActiveSetQp, WarmStartReachesTheColdSolutionInFewerChanges)
 {
   const RandomQp qp = make_random_qp(7);

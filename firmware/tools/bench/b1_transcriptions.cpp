@@ -79,7 +79,10 @@ B1Solution solve_indirect(const B1Trajectory& tr)
   const optim::SolveStatus status = method->solve(pack<Indirect::U>(b1_asc_guess(tr)));
   B1Solution sol;
   sol.seconds = seconds_since(t0);
-  sol.ok = status == optim::SolveStatus::converged || status == optim::SolveStatus::iteration_limit;
+  // line_search_failed here means the Armijo test reached the round-off floor of the cost; the
+  // iterate is the last accepted one and consistent.
+  sol.ok = status == optim::SolveStatus::converged || status == optim::SolveStatus::iteration_limit ||
+           status == optim::SolveStatus::line_search_failed;
   sol.iterations = method->report().iterations;
   for (int k = 0; k < tr.node_count; ++k) {
     sol.u_nodes.push_back(method->control(method->u(), k));

@@ -1,0 +1,110 @@
+// pkc-replay: re-runs the controller on the deterministic executive against recorded CAN
+// traffic (one candump -l log per bus, as pkc-demo --record writes them) and compares every frame
+// the master sends now with the frame it sent then. The drives' recorded frames (TPDOs,
+// heartbeats, EMCY, SDO answers) are fed back at their recorded times under a virtual clock.
+// Exit status: 0 no difference, 1 a difference, 2 bad usage or an unreadable log.
+
+#include "firmware/tools/panda_session.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace {
+
+using namespace pkc::tools;
+
+constexpr const char* kUsage =
+    "usage: pkc-replay [--method rmrc|asc|asc-planner|pkc] LOG...\n"
+    "\n"
+    "Replays candump -l logs of a Panda session (both buses: can0 and can1, in one file or one per bus) and\n"
+    "compares every frame the master sends with the recorded one. The method must be the one recorded;\n"
+    "without --method it is taken from a log name of the form <method>-<bus>.log (pkc-demo --record), else pkc.\n"
+    "Prints 'no difference over N frames' or the first difference (time, bus, expected and sent frame).\n"
+    "Exit status: 0 no difference, 1 a difference, 2 bad usage or unreadable log.\n";
+
+std::optional<Method> method_from_file_name(const std::filesystem::path& path)
+{
+  const std::string name = path.filename().string();
+  const std::size_t dash = name.rfind('-');
+  return dash == std::string::npos ? std::nullopt : parse_method(std::string_view(name).substr(0, dash));
+}
+
+double seconds(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  std::optional<Method> method;
+  std::vector<std::filesystem::path> logs;
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (arg == "--method") {
+      method = i + 1 < argc ? parse_method(argv[++i]) : std::nullopt;
+      if (!method) {
+        std::fprintf(stderr, "pkc-replay: --method needs one of rmrc, asc, asc-planner, pkc\n%s", kUsage);
+        return 2;
+      }
+    } else if (arg.starts_with("-")) {
+      std::fprintf(stderr, "pkc-replay: unknown option '%s'\n%s", argv[i], kUsage);
+      return 2;
+    } else {
+      logs.emplace_back(arg);
+    }
+  }
+  if (logs.empty()) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  if (!method) {
+    method = method_from_file_name(logs.front()).value_or(Method::pkc);
+  }
+  std::vector<pkc::hal::CandumpRecord> log;
+  std::string error;
+  if (!read_logs(logs, log, error)) {
+    std::fprintf(stderr, "pkc-replay: %s\n", error.c_str());
+    return 2;
+  }
+  if (log.empty()) {
+    std::fprintf(stderr, "pkc-replay: the logs hold no frames\n");
+    return 2;
+  }
+  const ReplayResult r = replay_session(*method, log);
+  // Times are printed on the log's clock, so they can be looked up in the log.
+  std::printf("pkc-replay: %s, %zu records from %zu log(s), log time %.6f s onwards; ", method_label(*method),
+              log.size(), logs.size(), seconds(r.log_origin_ns));
+  if (r.session.came_up) {
+    std::printf("drives up at log time %.6f s; ", seconds(r.log_origin_ns + r.session.ready_ns));
+  } else {
+    std::printf("drives did not come up; ");
+  }
+  std::printf("%lld servo ticks replayed; %zu recorded frames fed to the master\n",
+              static_cast<long long>(r.session.frames), r.frames_received);
+  if (!r.first_difference) {
+    std::printf("no difference over %zu frames\n", r.frames_sent);
+    return 0;
+  }
+  const ReplayDifference& d = *r.first_difference;
+  std::printf("first difference at log time %.6f s, bus %s, frame %zu sent on that bus (0-based):\n", seconds(d.t_ns),
+              d.bus.c_str(), d.sent_index);
+  if (d.expected) {
+    std::printf("  expected: %s   (recorded at %.6f s)\n", describe_frame(d.bus, d.expected->frame).c_str(),
+                seconds(d.expected->timestamp_ns));
+  } else {
+    std::printf("  expected: nothing (the log has no more frames sent on %s)\n", d.bus.c_str());
+  }
+  if (d.actual) {
+    std::printf("  got:      %s\n", describe_frame(d.bus, *d.actual).c_str());
+  } else {
+    std::printf("  got:      nothing (the replay ended without sending it)\n");
+  }
+  return 1;
+}

@@ -1,0 +1,249 @@
+// Record and replay of a Panda session (firmware/tools/panda_session.hpp, pkc-replay): a recorded
+// loopback run replays without a difference; a tampered frame is reported at exactly that frame;
+// a malformed log is refused with the parser's line-numbered error and a clean exit status.
+
+#include "firmware/tools/panda_session.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace pkc::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::int64_t kMs = 1'000'000;
+constexpr std::int64_t kRecordedNs = 500 * kMs;
+
+// A fresh directory per test, removed afterwards.
+class ReplayTest : public ::testing::Test {
+protected:
+  void SetUp() override
+  {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("pkc_replay_test_" + std::to_string(getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Records kRecordedNs of `method` over the loopback; returns the log files (can0, can1).
+  std::vector<fs::path> record(Method method, SessionResult* result = nullptr)
+  {
+    std::vector<fs::path> files;
+    {
+      LoopbackBackend backend;
+      std::string error;
+      EXPECT_TRUE(backend.record_to(dir_, std::string(method_option(method)) + "-", error)) << error;
+      const SessionResult r = run_session(method, backend, kRecordedNs);
+      EXPECT_TRUE(r.came_up);
+      EXPECT_EQ(r.frames, kRecordedNs / kMs);
+      EXPECT_EQ(backend.record_failures(), 0U);
+      if (result != nullptr) {
+        *result = r;
+      }
+      files = backend.recorded_files();
+    }  // the recorder's files are closed here
+    return files;
+  }
+
+  static std::vector<hal::CandumpRecord> read(const std::vector<fs::path>& files)
+  {
+    std::vector<hal::CandumpRecord> log;
+    std::string error;
+    EXPECT_TRUE(read_logs(files, log, error)) << error;
+    return log;
+  }
+
+  static std::vector<std::string> lines_of(const fs::path& file)
+  {
+    std::ifstream in(file);
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) {
+      lines.push_back(line);
+    }
+    return lines;
+  }
+
+  static void write_lines(const fs::path& file, const std::vector<std::string>& lines)
+  {
+    std::ofstream out(file);
+    for (const std::string& line : lines) {
+      out << line << '\n';
+    }
+  }
+
+  fs::path dir_;
+};
+
+std::size_t count_sent(const std::vector<hal::CandumpRecord>& log)
+{
+  std::size_t n = 0;
+  for (const hal::CandumpRecord& r : log) {
+    n += r.direction == hal::CanDirection::tx ? 1U : 0U;
+  }
+  return n;
+}
+
+struct CommandResult {
+  int exit_status = -1;
+  std::string output;  // stdout and stderr
+};
+
+CommandResult run_command(const std::string& command)
+{
+  CommandResult result;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) {
+    return result;
+  }
+  std::array<char, 512> buffer{};
+  while (fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr) {
+    result.output += buffer.data();
+  }
+  const int status = pclose(pipe);
+  result.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+TEST_F(ReplayTest, ARecordedPkcRunReplaysWithoutADifference)
+{
+  SessionResult recorded;
+  const std::vector<fs::path> files = record(Method::pkc, &recorded);
+  ASSERT_EQ(files.size(), 2U);
+  const std::vector<hal::CandumpRecord> log = read(files);
+  const ReplayResult replay = replay_session(Method::pkc, log);
+  EXPECT_FALSE(replay.first_difference.has_value());
+  EXPECT_EQ(replay.frames_sent, count_sent(log));  // every recorded send made and compared
+  EXPECT_EQ(replay.frames_received + replay.frames_sent, log.size());  // and every recorded frame fed back
+  // The same session ran: bring-up on the shifted clock, then the same ticks and the same figures.
+  EXPECT_EQ(replay.session.frames, recorded.frames);
+  EXPECT_EQ(replay.log_origin_ns + replay.session.ready_ns, recorded.ready_ns);
+  EXPECT_EQ(replay.session.plans, recorded.plans);
+  EXPECT_EQ(replay.session.m_min, recorded.m_min);
+}
+
+// candump -l on the bus writes no direction: the master's frames are told by their CANopen ids.
+TEST_F(ReplayTest, APlainCandumpLogWithoutDirectionsReplaysWithoutADifference)
+{
+  const std::vector<fs::path> files = record(Method::pkc);
+  const std::vector<hal::CandumpRecord> with_directions = read(files);
+  for (const fs::path& file : files) {
+    std::vector<std::string> lines = lines_of(file);
+    for (std::string& line : lines) {
+      ASSERT_TRUE(line.ends_with(" T") || line.ends_with(" R")) << line;
+      line.resize(line.size() - 2);
+    }
+    write_lines(file, lines);
+  }
+  const std::vector<hal::CandumpRecord> plain = read(files);
+  ASSERT_EQ(plain.size(), with_directions.size());
+  for (std::size_t i = 0; i < plain.size(); ++i) {
+    ASSERT_EQ(plain[i].direction, with_directions[i].direction) << "record " << i;
+  }
+  const ReplayResult replay = replay_session(Method::pkc, plain);
+  EXPECT_FALSE(replay.first_difference.has_value());
+  EXPECT_EQ(replay.frames_sent, count_sent(with_directions));
+}
+
+TEST_F(ReplayTest, ATamperedRpdoDataByteIsTheFirstDifferenceAtExactlyThatFrame)
+{
+  const std::vector<fs::path> files = record(Method::pkc);
+  const fs::path& can1 = files[1];
+  std::vector<std::string> lines = lines_of(can1);
+  // The 300th RPDO to node 6 (COB-ID 0x206, CiA 301 predefined connection set: 0x200 + node id)
+  // after the drives came up: its byte 3 belongs to the target position.
+  std::size_t tampered_line = 0;
+  std::size_t sent_before = 0;
+  int rpdos = 0;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const bool sent = lines[i].ends_with(" T");
+    if (sent && lines[i].find(" can1 206##") != std::string::npos && ++rpdos == 300) {
+      tampered_line = i;
+      break;
+    }
+    sent_before += sent ? 1U : 0U;
+  }
+  ASSERT_EQ(rpdos, 300);
+  hal::CandumpRecord original;
+  ASSERT_EQ(hal::parse_candump_line(lines[tampered_line], original).status, hal::CandumpLineStatus::record);
+  hal::CandumpRecord tampered = original;
+  tampered.frame.data[3] ^= 0x01;
+  std::string text;
+  ASSERT_TRUE(hal::format_candump_line(tampered.timestamp_ns, tampered.interface, tampered.frame, tampered.direction, text));
+  text.pop_back();  // the newline
+  lines[tampered_line] = text;
+  write_lines(can1, lines);
+
+  const ReplayResult replay = replay_session(Method::pkc, read(files));
+  ASSERT_TRUE(replay.first_difference.has_value());
+  const ReplayDifference& d = *replay.first_difference;
+  EXPECT_EQ(d.bus, "can1");
+  EXPECT_EQ(d.sent_index, sent_before);
+  EXPECT_EQ(d.t_ns, original.timestamp_ns);  // the tick that sent it, on the log's clock
+  ASSERT_TRUE(d.expected.has_value());
+  EXPECT_EQ(d.expected->timestamp_ns, original.timestamp_ns);
+  EXPECT_TRUE(d.expected->frame == tampered.frame);
+  ASSERT_TRUE(d.actual.has_value());
+  EXPECT_TRUE(*d.actual == original.frame);  // the master still sends what it sent when recorded
+}
+
+TEST_F(ReplayTest, ReplayingWithAnotherMethodReportsWhereTheMotionsPartWays)
+{
+  const std::vector<fs::path> files = record(Method::asc);
+  const ReplayResult replay = replay_session(Method::rmrc, read(files));
+  ASSERT_TRUE(replay.first_difference.has_value());
+  // Both methods bring the drives up identically; the commands differ from the first tick on.
+  ASSERT_TRUE(replay.first_difference->expected.has_value());
+  EXPECT_EQ(replay.first_difference->expected->frame.id & 0x780U, 0x200U);  // an RPDO (target position)
+  EXPECT_GE(replay.first_difference->t_ns, replay.log_origin_ns + replay.session.ready_ns);
+}
+
+TEST_F(ReplayTest, AMalformedLogLineGivesTheParsersLineNumberedError)
+{
+  const fs::path file = dir_ / "broken-can0.log";
+  write_lines(file, {"(0000000000.021000) can0 701#00 R", "(0000000000.021000) can0 702#00 R",
+                     "(0000000000.021000) can0 703#0 R"});
+  std::vector<hal::CandumpRecord> log;
+  std::string error;
+  const std::vector<fs::path> files{file};
+  EXPECT_FALSE(read_logs(files, log, error));
+  EXPECT_EQ(error, file.string() + ": line 3: data has an odd number of hex digits");
+}
+
+#ifdef PKC_REPLAY_EXECUTABLE
+TEST_F(ReplayTest, TheToolExitsCleanlyWithStatusTwoOnAMalformedLine)
+{
+  const fs::path file = dir_ / "broken-can0.log";
+  write_lines(file, {"(0000000000.021000) can0 701#00 R", "(0000000000.021000) can0 702#00 R",
+                     "(0000000000.021000) can0 703#0 R"});
+  const CommandResult r = run_command(std::string(PKC_REPLAY_EXECUTABLE) + " --method pkc " + file.string());
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_EQ(r.output, "pkc-replay: " + file.string() + ": line 3: data has an odd number of hex digits\n");
+}
+
+TEST_F(ReplayTest, TheToolSaysNoDifferenceOrPrintsTheFirstOneAndExitsNonZero)
+{
+  const std::vector<fs::path> files = record(Method::asc);
+  const std::string logs = files[0].string() + " " + files[1].string();
+  const CommandResult same = run_command(std::string(PKC_REPLAY_EXECUTABLE) + " " + logs);  // method from the names
+  EXPECT_EQ(same.exit_status, 0) << same.output;
+  EXPECT_NE(same.output.find("\nno difference over "), std::string::npos) << same.output;
+  const CommandResult other = run_command(std::string(PKC_REPLAY_EXECUTABLE) + " --method rmrc " + logs);
+  EXPECT_EQ(other.exit_status, 1) << other.output;
+  EXPECT_NE(other.output.find("\nfirst difference at log time "), std::string::npos) << other.output;
+  EXPECT_NE(other.output.find("\n  expected: can0 201##"), std::string::npos) << other.output;
+}
+#endif
+
+}  // namespace
+}  // namespace pkc::tools

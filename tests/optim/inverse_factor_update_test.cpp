@@ -1,0 +1,145 @@
+// Powell's O(n^2) BFGS update of the inverse factor Z (Z Z^T = B^{-1}) the SQP hands the QP, and
+// the blocked inner product the QP and the update use.
+
+#include "optim/linalg/cholesky.hpp"
+#include "optim/linalg/dot.hpp"
+#include "optim/quasi_newton/damped_bfgs.hpp"
+#include "optim/quasi_newton/inverse_factor_update.hpp"
+#include "optim/splitmix64.hpp"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdint>
+
+namespace {
+
+using namespace pkc::optim;
+
+constexpr int n = 9;  // odd, so the four-way blocked loops also run their tails
+
+Matrix<n, n> random_spd(std::uint64_t seed)
+{
+  pkc::SplitMix64 rng(seed);
+  Matrix<n, n> M;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      M(i, j) = rng.uniform(-1.0, 1.0);
+    }
+  }
+  return M * M.transpose() + 0.5 * Matrix<n, n>::Identity();
+}
+
+Vector<n> random_vector(std::uint64_t seed, double a, double b)
+{
+  pkc::SplitMix64 rng(seed);
+  Vector<n> v;
+  for (int i = 0; i < n; ++i) {
+    v(i) = rng.uniform(a, b);
+  }
+  return v;
+}
+
+Matrix<n, n> inverse_factor_of(const Matrix<n, n>& B)
+{
+  Matrix<n, n> L = B;
+  EXPECT_TRUE(pkc::linalg::cholesky_factor(L));
+  Matrix<n, n> Z;
+  pkc::linalg::cholesky_inverse_transpose(L, Z);
+  return Z;
+}
+
+// B of order 1 with condition number below ~1e2 (M M^T + I/2 with |M_ij| <= 1): rounding in the
+// O(n) operations per entry stays within a few hundred ulps, so 1e-12 relative is a safe bound
+// that a wrong formula (an O(1) error) cannot meet.
+constexpr double kTolerance = 1e-12;
+
+TEST(InverseFactorUpdate, GivesTheInverseOfTheBfgsUpdatedMatrix)
+{
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    Matrix<n, n> B = random_spd(seed);
+    Matrix<n, n> Z = inverse_factor_of(B);
+    const Vector<n> s = random_vector(100 + seed, -1.0, 1.0);
+    Vector<n> y = B * s + 0.3 * random_vector(200 + seed, -1.0, 1.0);  // some curvature change
+    Vector<n> Bs;
+    ASSERT_TRUE(damped_bfgs_update(B, s, y, Bs, true).applied);
+    InverseFactorWorkspace<n> ws;
+    ASSERT_TRUE(inverse_factor_update(Z, s, y, Bs, ws).applied) << "seed " << seed;
+    const Matrix<n, n> residual = Z * Z.transpose() * B - Matrix<n, n>::Identity();
+    EXPECT_LT(residual.lpNorm<Eigen::Infinity>(), kTolerance) << "seed " << seed;
+  }
+}
+
+TEST(InverseFactorUpdate, HoldsThroughDampedUpdatesUnderNegativeCurvature)
+{
+  Matrix<n, n> B = random_spd(7);
+  Matrix<n, n> Z = inverse_factor_of(B);
+  const Vector<n> s = random_vector(8, -1.0, 1.0);
+  Vector<n> y = -0.5 * (B * s);  // s^T y < 0: Powell's damping replaces y
+  Vector<n> Bs;
+  const BfgsUpdate b = damped_bfgs_update(B, s, y, Bs, true);
+  ASSERT_TRUE(b.applied);
+  ASSERT_TRUE(b.damped);
+  InverseFactorWorkspace<n> ws;
+  ASSERT_TRUE(inverse_factor_update(Z, s, y, Bs, ws).applied);
+  EXPECT_LT((Z * Z.transpose() * B - Matrix<n, n>::Identity()).lpNorm<Eigen::Infinity>(), kTolerance);
+}
+
+TEST(InverseFactorUpdate, SatisfiesTheSecantConditionWhateverTheFactor)
+{
+  // Z is deliberately not a factor of B^{-1}: the secant condition Z+ Z+^T r = s still holds.
+  const Matrix<n, n> B = random_spd(11);
+  Matrix<n, n> Z = 2.0 * inverse_factor_of(B);
+  const Vector<n> s = random_vector(12, -1.0, 1.0);
+  const Vector<n> r = B * s + 0.1 * random_vector(13, -1.0, 1.0);
+  const Vector<n> Bs = B * s;
+  InverseFactorWorkspace<n> ws;
+  ASSERT_TRUE(inverse_factor_update(Z, s, r, Bs, ws).applied);
+  EXPECT_LT((Z * Z.transpose() * r - s).lpNorm<Eigen::Infinity>(), kTolerance * s.lpNorm<Eigen::Infinity>());
+}
+
+TEST(InverseFactorUpdate, ReportsHowFarTheFactorHasDriftedFromTheMatrix)
+{
+  const Matrix<n, n> B = random_spd(21);
+  const Vector<n> s = random_vector(22, -1.0, 1.0);
+  const Vector<n> r = B * s;
+  const Vector<n> Bs = B * s;
+  InverseFactorWorkspace<n> ws;
+  Matrix<n, n> consistent = inverse_factor_of(B);
+  EXPECT_LT(inverse_factor_update(consistent, s, r, Bs, ws).mismatch, kTolerance);
+  // Z Z^T = 4 B^{-1}: Z Z^T B s = 4 s, a relative mismatch of exactly 3.
+  Matrix<n, n> drifted = 2.0 * inverse_factor_of(B);
+  EXPECT_NEAR(inverse_factor_update(drifted, s, r, Bs, ws).mismatch, 3.0, 1e-12);
+}
+
+TEST(InverseFactorUpdate, LeavesTheFactorUnchangedWithoutPositiveCurvature)
+{
+  const Matrix<n, n> B = random_spd(31);
+  Matrix<n, n> Z = inverse_factor_of(B);
+  const Matrix<n, n> Z0 = Z;
+  const Vector<n> s = random_vector(32, -1.0, 1.0);
+  const Vector<n> r = -s;  // s^T r < 0
+  InverseFactorWorkspace<n> ws;
+  EXPECT_FALSE(inverse_factor_update(Z, s, r, (B * s).eval(), ws).applied);
+  EXPECT_EQ(Z, Z0);
+}
+
+TEST(LinalgDot, EqualsTheSumOfProductsForEveryTailLength)
+{
+  // Integers: every partial sum is exact, so any order of summation gives the same value.
+  std::array<double, 11> a{};
+  std::array<double, 11> b{};
+  for (int i = 0; i < 11; ++i) {
+    a[static_cast<std::size_t>(i)] = i + 1;
+    b[static_cast<std::size_t>(i)] = 2 * i - 7;
+  }
+  for (int len = 0; len <= 11; ++len) {
+    double expected = 0.0;
+    for (int i = 0; i < len; ++i) {
+      expected += a[static_cast<std::size_t>(i)] * b[static_cast<std::size_t>(i)];
+    }
+    EXPECT_EQ(pkc::linalg::dot(a.data(), b.data(), len), expected) << "length " << len;
+  }
+}
+
+}  // namespace
