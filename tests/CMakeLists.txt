@@ -20,11 +20,14 @@ add_subdirectory(control)
 add_subdirectory(hal)
 add_subdirectory(firmware)
 
-# The core cross-compiled for Cortex-M7 references no heap, exception or guarded-static symbol.
-get_property(pkc_core_sources GLOBAL PROPERTY PKC_CORE_SOURCES)
-add_test(NAME CoreCrossCompile.NoHeapSymbolsOnCortexM7
-  COMMAND ${PROJECT_SOURCE_DIR}/toolchain/check-core-symbols ${EIGEN3_INCLUDE_DIR} ${PROJECT_SOURCE_DIR} ${pkc_core_sources})
-add_test(NAME CoreCrossCompile.CheckerRejectsEigenLdlt
-  COMMAND ${PROJECT_SOURCE_DIR}/toolchain/check-core-symbols ${EIGEN3_INCLUDE_DIR} ${PROJECT_SOURCE_DIR}
-          ${CMAKE_CURRENT_SOURCE_DIR}/support/ldlt_probe.cpp)
-set_tests_properties(CoreCrossCompile.CheckerRejectsEigenLdlt PROPERTIES WILL_FAIL TRUE)
+# The core cross-compiled for Cortex-M7 references no heap, exception or guarded-static symbol
+# (part of the core check; sanitizer builds leave it to the plain test build).
+if(PKC_BUILD_CORE_CHECK)
+  get_property(pkc_core_sources GLOBAL PROPERTY PKC_CORE_SOURCES)
+  add_test(NAME CoreCrossCompile.NoHeapSymbolsOnCortexM7
+    COMMAND ${PROJECT_SOURCE_DIR}/toolchain/check-core-symbols ${EIGEN3_INCLUDE_DIR} ${PROJECT_SOURCE_DIR} ${pkc_core_sources})
+  add_test(NAME CoreCrossCompile.CheckerRejectsEigenLdlt
+    COMMAND ${PROJECT_SOURCE_DIR}/toolchain/check-core-symbols ${EIGEN3_INCLUDE_DIR} ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_SOURCE_DIR}/support/ldlt_probe.cpp)
+  set_tests_properties(CoreCrossCompile.CheckerRejectsEigenLdlt PROPERTIES WILL_FAIL TRUE)
+endif()

@@ -108,6 +108,34 @@ std::pair<Outcome, Outcome> analytic_and_fd(const ObstacleScenario& sc, const ty
   return {a, f};
 }
 
+// Median wall time of one evaluate_functions + evaluate_gradients at x, analytic and by forward
+// differences: the pure cost of the derivatives, without the QP.
+template <typename Problem>
+std::pair<double, double> gradient_evaluation_us(const ObstacleScenario& sc, const typename Problem::X& x)
+{
+  auto problem = std::make_unique<Problem>(planar, sc.objective(1.0), PkcSettings{});
+  set_up(*problem, sc);
+  auto fd = std::make_unique<optim::ForwardDifferenceProblem<Problem>>(*problem);
+  typename Problem::X grad;
+  auto c = std::make_unique<optim::Vector<Problem::num_equality>>();
+  auto g = std::make_unique<optim::Vector<Problem::num_inequality>>();
+  auto dc = std::make_unique<optim::Matrix<Problem::num_equality, Problem::num_variables>>();
+  auto dg = std::make_unique<optim::Matrix<Problem::num_inequality, Problem::num_variables>>();
+  double f = 0.0;
+  auto time_us = [&](auto& p) {
+    std::vector<double> samples;
+    for (int r = 0; r < 21; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      p.evaluate_functions(x, f, *c, *g);
+      p.evaluate_gradients(x, grad, *dc, *dg);
+      samples.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    }
+    return summarize(samples).median;
+  };
+  const double analytic = time_us(*problem);
+  return {analytic, time_us(*fd)};
+}
+
 struct MotionFacts {
   double cost = 0.0;
   double min_distance = 0.0;
@@ -171,6 +199,8 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
     }
   }
   progress_done();
+  const auto [shoot_a_us, shoot_fd_us] = gradient_evaluation_us<Shooting>(sc, xs);
+  const auto [coll_a_us, coll_fd_us] = gradient_evaluation_us<Collocation>(sc, *xc);
   const MotionFacts rmrc = execute(sc, {});
   std::ostringstream md;
   md << "### B2 — planar4-obstacle, analytic vs forward-difference gradients (seed Table I)\n\n"
@@ -188,7 +218,15 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
                std::to_string(r.analytic.iterations) + " / " + std::to_string(r.fd.iterations), obj,
                format(m.min_distance, 3)});
   }
-  md << t.str() << "\nRMRC on the same scenario: minimum link-obstacle distance " << format(rmrc.min_distance, 3)
+  md << t.str() << "\n";
+  MarkdownTable ge({"method", "one function + gradient evaluation, analytic [us]", "forward differences [us]", "ratio"});
+  ge.add_row({"shooting (156 variables, 928 limit rows)", format(shoot_a_us, 1), format(shoot_fd_us, 1),
+              format(shoot_fd_us / shoot_a_us, 1) + "x"});
+  ge.add_row({"collocation (308 variables, 152 defects)", format(coll_a_us, 1), format(coll_fd_us, 1),
+              format(coll_fd_us / coll_a_us, 1) + "x"});
+  md << "Cost of the derivatives alone (median of 21, at the initial guess; the seed's time was dominated by "
+        "derivative evaluations, ours by the QP, so the whole-solve ratio above is smaller):\n\n"
+     << ge.str() << "\nRMRC on the same scenario: minimum link-obstacle distance " << format(rmrc.min_distance, 3)
      << " m (scenarios.md: -0.120 m).\n\n";
   std::cout << md.str() << std::flush;
   return md.str();
