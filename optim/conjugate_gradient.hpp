@@ -1,11 +1,11 @@
 #pragma once
 // Nonlinear conjugate gradients for   min f(x),  x in R^n  (unconstrained): Polak–Ribière+
 // directions (Nocedal & Wright 2006, eq. 5.45) restarted along steepest descent every
-// restart_interval iterations and whenever a direction is not one of descent, with Armijo
-// steps (backtracking by safeguarded quadratic interpolation, extended while f keeps falling). It terminates on a
-// small gradient or on a small relative decrease of f; a small decrease along a conjugate
-// direction only triggers a restart, convergence needs it along steepest descent too, so one
-// poor direction does not end the solve. All buffers are members; evaluations are counted
+// restart_interval iterations and whenever a direction is not one of descent, with Armijo steps
+// (backtracking by safeguarded quadratic interpolation, then one interpolated refinement). It
+// terminates on a small gradient or on a small relative decrease of f; a small decrease along a
+// conjugate direction only triggers a restart, convergence needs it along steepest descent too,
+// so one poor direction does not end the solve. All buffers are members; evaluations are counted
 // against ConjugateGradientSettings budgets.
 //
 // A problem type P provides
@@ -27,9 +27,11 @@ struct ConjugateGradientSettings {
   int max_iterations = 500;
   int max_evaluations = 5000;  // value and gradient evaluations, line-search trials included
   // Converged when |grad f|_inf <= gradient_tolerance * max(1, |f|), or when a steepest-descent
-  // step decreases f by at most relative_decrease_tolerance * |f| (the seed's criterion).
-  double gradient_tolerance = 1e-9;
-  double relative_decrease_tolerance = 1e-12;
+  // step decreases f by at most relative_decrease_tolerance * |f| (the seed's criterion). Armijo
+  // tests on values resolve |grad f| only down to about sqrt(2 lambda_max eps |f|) (lambda_max the
+  // largest Hessian eigenvalue); asking for less ends in line_search_failed at that floor.
+  double gradient_tolerance = 1e-6;
+  double relative_decrease_tolerance = 1e-10;
   int restart_interval = 0;     // iterations between forced restarts; 0 means n
   double armijo = 1e-4;         // sufficient-decrease constant
   double initial_step = 1.0;    // first trial moves no coordinate further than this
@@ -62,7 +64,7 @@ public:
     restart_next_ = true;
     alpha_ = 0.0;
     previous_slope_ = 0.0;
-    const Evaluation e = gradient_at(problem);
+    const Evaluation e = gradient_at(problem, x_, f_, g_);
     status_ = e == Evaluation::ok ? SolveStatus::running : failure(e);
   }
 
@@ -100,14 +102,14 @@ private:
     return e == Evaluation::budget ? SolveStatus::budget_reached : SolveStatus::non_finite;
   }
 
-  Evaluation gradient_at(P& problem)
+  Evaluation gradient_at(P& problem, const Vector<n>& x, double& f, Vector<n>& g)
   {
     if (report_.function_evaluations >= settings_.max_evaluations) {
       return Evaluation::budget;
     }
     ++report_.function_evaluations;
     ++report_.gradient_evaluations;
-    const bool ok = problem.evaluate_gradient(x_, f_, g_) && std::isfinite(f_) && g_.allFinite();
+    const bool ok = problem.evaluate_gradient(x, f, g) && std::isfinite(f) && g.allFinite();
     return ok ? Evaluation::ok : Evaluation::failed;
   }
 
@@ -136,9 +138,9 @@ private:
     }
 
     // Nocedal & Wright eq. (3.59): the first-order change of the last step carried over.
-    double alpha = alpha_ > 0.0 && previous_slope_ < 0.0 ? alpha_ * previous_slope_ / slope
-                                                          : settings_.initial_step / d_.template lpNorm<Eigen::Infinity>();
-    const double f_old = f_;
+    const bool have_previous = alpha_ > 0.0 && previous_slope_ < 0.0;
+    double alpha = have_previous ? alpha_ * previous_slope_ / slope
+                                 : settings_.initial_step / d_.template lpNorm<Eigen::Infinity>();
     const SolveStatus ls = armijo_search(problem, slope, alpha);
     if (ls != SolveStatus::running) {
       if (ls == SolveStatus::line_search_failed && !steepest) {
@@ -147,11 +149,17 @@ private:
       }
       return ls;
     }
-    g_previous_ = g_;
-    const Evaluation e = gradient_at(problem);
+    // x, f and grad move together, so a failure here leaves the last consistent iterate.
+    double f_new = 0.0;
+    const Evaluation e = gradient_at(problem, x_best_, f_new, g_new_);
     if (e != Evaluation::ok) {
       return failure(e);
     }
+    const double f_old = f_;
+    x_ = x_best_;
+    f_ = f_new;
+    g_previous_ = g_;
+    g_ = g_new_;
     ++report_.iterations;
     alpha_ = alpha;
     previous_slope_ = slope;
@@ -197,16 +205,16 @@ private:
   }
 
   // The Armijo rule: backtracks from alpha (safeguarded quadratic interpolation) to the first
-  // step with sufficient decrease. A first trial accepted at once may be far too short for
-  // conjugacy, so it is extended along the interpolated minimiser (at most 4x per trial) while
-  // f keeps falling. Moves x to the accepted point.
+  // step with sufficient decrease. Conjugacy wants steps near the minimiser along d, so the
+  // accepted step is then moved once to the minimiser of the quadratic through f(x), the slope
+  // and the accepted value (exact for quadratics), or extended by up to 4x per trial while that
+  // minimiser lies further out, whenever this keeps Armijo and lowers f. Leaves it in x_best_.
   SolveStatus armijo_search(P& problem, double slope, double& alpha)
   {
     const double x_scale = std::max(1.0, x_.template lpNorm<Eigen::Infinity>());
     const double d_norm = d_.template lpNorm<Eigen::Infinity>();
     double f_trial = inf;
     int trial = 0;
-    bool backtracked = false;
     for (;; ++trial) {
       if (trial >= settings_.max_line_search_trials || alpha * d_norm < settings_.min_step_length * x_scale) {
         return SolveStatus::line_search_failed;
@@ -218,30 +226,28 @@ private:
       if (t == Trial::accepted) {
         break;
       }
-      backtracked = true;
       const double next = std::isfinite(f_trial) ? quadratic_minimiser(alpha, f_trial, slope) : 0.25 * alpha;
       alpha = std::min(std::max(next, 0.1 * alpha), 0.5 * alpha);
     }
     x_best_ = x_trial_;
     double f_best = f_trial;
-    while (!backtracked && ++trial < settings_.max_line_search_trials) {
+    while (++trial < settings_.max_line_search_trials) {
       const double minimiser = quadratic_minimiser(alpha, f_best, slope);
-      if (minimiser <= 1.5 * alpha) {
+      if (std::abs(minimiser - alpha) <= 0.1 * alpha) {
         break;
       }
-      const double longer = std::min(minimiser, 4.0 * alpha);
-      const Trial t = try_step(problem, longer, slope, f_trial);
-      if (t == Trial::budget) {
-        break;  // keep the accepted point; the next evaluation reports the budget
+      const bool extending = minimiser > 4.0 * alpha;
+      const double refined = std::max(std::min(minimiser, 4.0 * alpha), 0.1 * alpha);
+      if (try_step(problem, refined, slope, f_trial) != Trial::accepted || !(f_trial < f_best)) {
+        break;  // includes the budget: keep the accepted point, the next evaluation reports it
       }
-      if (t != Trial::accepted || !(f_trial < f_best)) {
-        break;
-      }
-      alpha = longer;
+      alpha = refined;
       f_best = f_trial;
       x_best_ = x_trial_;
+      if (!extending) {
+        break;
+      }
     }
-    x_ = x_best_;
     return SolveStatus::running;
   }
 
@@ -256,6 +262,7 @@ private:
   Vector<n> x_trial_ = Vector<n>::Zero();
   Vector<n> x_best_ = Vector<n>::Zero();
   Vector<n> g_ = Vector<n>::Zero();
+  Vector<n> g_new_ = Vector<n>::Zero();
   Vector<n> g_previous_ = Vector<n>::Zero();
   Vector<n> d_ = Vector<n>::Zero();
 };

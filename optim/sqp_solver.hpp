@@ -5,8 +5,11 @@
 // the previous active set, relaxed when the linearisation is inconsistent) and globalises with
 // the L1 exact-penalty merit and Armijo backtracking, trying a second-order correction when
 // the full step is rejected (Maratos effect). Problems with neither constraints nor finite
-// bounds take BFGS steps with a strong-Wolfe line search instead. All buffers are members:
-// place the solver in static storage. Evaluations are counted against SqpSettings budgets.
+// bounds take BFGS steps with a strong-Wolfe line search instead. The QP receives the model
+// as Z with Z Z^T = B^{-1}, which each BFGS update carries along in O(n^2) (Powell 1987, see
+// inverse_factor_update.hpp) instead of an O(n^3) refactorisation per iteration; Z is rebuilt
+// from B only if the two drift apart. All buffers are members: place the solver in static
+// storage. Evaluations are counted against SqpSettings budgets.
 //
 // A problem type P provides
 //   static constexpr int num_variables, num_equality, num_inequality;
@@ -17,14 +20,17 @@
 // evaluate_gradients is only called right after evaluate_functions at the same x; false from
 // either means the point could not be evaluated.
 
+#include "optim/linalg/cholesky.hpp"
 #include "optim/qp/dual_active_set_qp.hpp"
 #include "optim/quasi_newton/damped_bfgs.hpp"
+#include "optim/quasi_newton/inverse_factor_update.hpp"
 #include "optim/solve_status.hpp"
 #include "optim/sqp_report.hpp"
 #include "optim/sqp_settings.hpp"
 #include "optim/types.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -44,8 +50,7 @@ public:
   // Cold start: identity Hessian, no remembered active set.
   void start(P& problem, const Vector<nx>& x0)
   {
-    B_.setIdentity();
-    hessian_scaled_ = false;
+    reset_hessian();
     qp_.clear_warm_start();
     begin(problem, x0);
   }
@@ -84,6 +89,10 @@ public:
 
 private:
   static constexpr double inf = std::numeric_limits<double>::infinity();
+  // Relative |Z Z^T B s - s| above which Z is rebuilt from B: about sqrt(eps), below which
+  // a model error does not slow the quasi-Newton steps. B3 (98 variables, hundreds of warm
+  // updates) stays near 1e-14; the nearly singular B of HS023 crosses it a few times.
+  static constexpr double inverse_factor_drift = 1e-8;
   enum class Evaluation { ok, failed, budget };
 
   void begin(P& problem, const Vector<nx>& x0)
@@ -130,7 +139,7 @@ private:
     if (!problem.evaluate_functions(x, f, c, g)) {
       return Evaluation::failed;
     }
-    if (!std::isfinite(f) || !c.allFinite() || !g.allFinite()) {
+    if (!std::isfinite(f) || !all_finite(c) || !all_finite(g)) {
       return Evaluation::failed;
     }
     return Evaluation::ok;
@@ -142,7 +151,15 @@ private:
     if (!problem.evaluate_gradients(x_, grad_f_, dc_, dg_)) {
       return false;
     }
-    return grad_f_.allFinite() && dc_.allFinite() && dg_.allFinite();
+    return all_finite(grad_f_) && all_finite(dc_) && all_finite(dg_);
+  }
+
+  // x * 0 is 0 for finite x and NaN otherwise; Eigen's vectorised sum sees every entry without
+  // the branch per entry of allFinite(), which shows on a 392 x 98 constraint Jacobian.
+  template <typename Derived>
+  static bool all_finite(const Eigen::MatrixBase<Derived>& m)
+  {
+    return (m.array() * 0.0).sum() == 0.0;
   }
 
   double infeasibility(const Vector<ne>& c, const Vector<ni>& g) const
@@ -167,17 +184,33 @@ private:
     }
   }
 
-  // grad f + dc^T lambda + dg^T mu at the current point, into out.
-  void lagrangian_gradient(Vector<nx>& out) const
+  // grad f + dc^T lambda + dg^T mu at the current point, into out. Only the rows of the QP's
+  // active set have non-zero multipliers: the sum runs over those (in row order, so the result
+  // is the same as over all rows), O(n q) instead of O(n m).
+  void lagrangian_gradient(Vector<nx>& out)
   {
+    int count = 0;
+    for (int i = 0; i < ne; ++i) {
+      if (lambda_(i) != 0.0) {
+        multiplier_rows_[static_cast<std::size_t>(count++)] = i;
+      }
+    }
+    const int equality_count = count;
+    for (int i = 0; i < ni; ++i) {
+      if (mu_(i) != 0.0) {
+        multiplier_rows_[static_cast<std::size_t>(count++)] = i;
+      }
+    }
     for (int k = 0; k < nx; ++k) {
       double s = grad_f_(k);
       const double* ck = dc_.data() + static_cast<Eigen::Index>(k) * ne;
-      for (int i = 0; i < ne; ++i) {
+      for (int r = 0; r < equality_count; ++r) {
+        const int i = multiplier_rows_[static_cast<std::size_t>(r)];
         s += ck[i] * lambda_(i);
       }
       const double* gk = dg_.data() + static_cast<Eigen::Index>(k) * ni;
-      for (int i = 0; i < ni; ++i) {
+      for (int r = equality_count; r < count; ++r) {
+        const int i = multiplier_rows_[static_cast<std::size_t>(r)];
         s += gk[i] * mu_(i);
       }
       out(k) = s;
@@ -212,14 +245,28 @@ private:
     return o;
   }
 
+  // Identity model, not yet scaled (Shanno-Phua scaling happens at the first update).
+  void reset_hessian()
+  {
+    B_.setIdentity();
+    Z_.setIdentity();
+    hessian_scaled_ = false;
+  }
+
+  // Z from a fresh Cholesky factor of B, Z = L^{-T}: O(n^3), only when the O(n^2) updates of Z
+  // have drifted from B. False (Z unusable) when rounding destroyed B's definiteness.
+  [[nodiscard]] bool refactor_inverse_factor()
+  {
+    Z_ = B_;
+    return linalg::cholesky_inverse_transpose_in_place(Z_);
+  }
+
   SolveStatus iterate(P& problem)
   {
-    if (!qp_.set_hessian(B_)) {
-      B_.setIdentity();  // rounding destroyed definiteness: restart the quasi-Newton model
-      if (!qp_.set_hessian(B_)) {
-        return SolveStatus::non_finite;
-      }
+    if (!all_finite(Z_)) {
+      reset_hessian();
     }
+    qp_.set_inverse_factor(Z_);
     for (int j = 0; j < nx; ++j) {
       qp_lower_(j) = lower_(j) - x_(j);
       qp_upper_(j) = upper_(j) - x_(j);
@@ -261,8 +308,7 @@ private:
           return SolveStatus::line_search_failed;
         }
         hessian_reset_ = true;
-        B_.setIdentity();
-        hessian_scaled_ = false;
+        reset_hessian();
         ++report_.iterations;
         return report_.iterations >= settings_.max_iterations ? SolveStatus::iteration_limit : SolveStatus::running;
       }
@@ -367,6 +413,14 @@ private:
     g_ = g_trial_;
   }
 
+  // Armijo's test phi <= phi0 + armijo * slope, relaxed by 10 eps |phi0| as Ipopt's Compare_le
+  // (IpFilterLSAcceptor.cpp): near a solution the merit changes by less than its rounding, and
+  // without the relaxation whether the full step passes is decided by the last bit of phi.
+  bool sufficient_decrease(double phi, double phi0, double slope) const
+  {
+    return phi - (phi0 + settings_.armijo * slope) <= 10.0 * std::numeric_limits<double>::epsilon() * std::abs(phi0);
+  }
+
   // L1 exact-penalty merit with Powell's penalty update and Armijo backtracking.
   SolveStatus merit_line_search(P& problem)
   {
@@ -400,7 +454,7 @@ private:
         return SolveStatus::budget_reached;
       }
       const double phi = e == Evaluation::ok ? merit(f_trial_, c_trial_, g_trial_) : inf;
-      if (phi <= phi0 + settings_.armijo * alpha * derivative) {
+      if (sufficient_decrease(phi, phi0, alpha * derivative)) {
         accept_trial();
         return evaluate_derivatives(problem) ? SolveStatus::running : SolveStatus::non_finite;
       }
@@ -448,7 +502,7 @@ private:
     if (e == Evaluation::budget) {
       return SolveStatus::budget_reached;
     }
-    if (e != Evaluation::ok || merit(f_trial_, c_trial_, g_trial_) > phi0 + settings_.armijo * derivative) {
+    if (e != Evaluation::ok || !sufficient_decrease(merit(f_trial_, c_trial_, g_trial_), phi0, derivative)) {
       return SolveStatus::line_search_failed;
     }
     ++report_.second_order_corrections;
@@ -596,12 +650,24 @@ private:
       // Shanno-Phua initial scaling B0 = (y^T y / s^T y) I (Nocedal & Wright eq. 6.20).
       const double sy = s_.dot(y_);
       if (sy > 0.0) {
+        const double scale = y_.dot(y_) / sy;
         B_.setIdentity();
-        B_ *= y_.dot(y_) / sy;
+        B_ *= scale;
+        Z_.setIdentity();
+        Z_ /= std::sqrt(scale);
         hessian_scaled_ = true;
       }
     }
-    damped_bfgs_update(B_, s_, y_, Bs_, !unconstrained_);
+    if (!damped_bfgs_update(B_, s_, y_, Bs_, !unconstrained_).applied) {
+      return;
+    }
+    // y_ now holds the (damped) r of the update of B_, Bs_ the old B s: the same update on Z.
+    const InverseFactorUpdate u = inverse_factor_update(Z_, s_, y_, Bs_, inverse_factor_workspace_);
+    if (!u.applied || u.mismatch > inverse_factor_drift) {
+      if (!refactor_inverse_factor()) {
+        reset_hessian();  // rounding destroyed definiteness: restart the quasi-Newton model
+      }
+    }
   }
 
   SqpSettings settings_;
@@ -609,6 +675,8 @@ private:
   SqpReport report_;
   DualActiveSetQp<nx, ne, ni> qp_;
   Matrix<nx, nx> B_ = Matrix<nx, nx>::Identity();
+  Matrix<nx, nx> Z_ = Matrix<nx, nx>::Identity();  // Z Z^T = B^{-1}, updated with B (Powell 1987)
+  InverseFactorWorkspace<nx> inverse_factor_workspace_;
   bool hessian_scaled_ = false;
   bool hessian_reset_ = false;
   bool unconstrained_ = false;
@@ -642,6 +710,8 @@ private:
   Vector<nx> qp_upper_;
   Vector<ne> qp_ce_;
   Vector<ni> qp_ci_;
+
+  std::array<int, static_cast<std::size_t>(ne + ni)> multiplier_rows_{};
 
   Vector<nx> s_;
   Vector<nx> y_;

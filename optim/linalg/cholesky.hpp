@@ -92,4 +92,37 @@ void cholesky_inverse_transpose(const Eigen::MatrixBase<DerivedL>& L, Eigen::Mat
   }
 }
 
+// Overwrites the symmetric positive definite A with Z = L^{-T} (upper triangular; A = L L^T,
+// so Z Z^T = A^{-1}) without a second n x n buffer: L by cholesky_factor, then L^{-1} in place,
+// column by column from the last, each column from its bottom entry up so that the entries of L
+// still needed are not yet overwritten; then the transpose. False, A destroyed, when A is not
+// positive definite to working precision.
+template <typename Derived>
+[[nodiscard]] bool cholesky_inverse_transpose_in_place(Eigen::MatrixBase<Derived>& A)
+{
+  if (!cholesky_factor(A)) {
+    return false;
+  }
+  const Eigen::Index n = A.rows();
+  for (Eigen::Index j = n - 1; j >= 0; --j) {
+    const double inv_jj = 1.0 / A(j, j);
+    // (L^{-1})_ij = -(sum_{k=j+1..i} (L^{-1})_ik L_kj) / L_jj for i > j.
+    for (Eigen::Index i = n - 1; i > j; --i) {
+      double s = 0.0;
+      for (Eigen::Index k = j + 1; k <= i; ++k) {
+        s += A(i, k) * A(k, j);
+      }
+      A(i, j) = -s * inv_jj;
+    }
+    A(j, j) = inv_jj;
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      A(j, i) = A(i, j);
+      A(i, j) = 0.0;
+    }
+  }
+  return true;
+}
+
 }  // namespace pkc::linalg

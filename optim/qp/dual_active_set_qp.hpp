@@ -13,6 +13,7 @@
 // delta^2 is penalised, so d = 0, delta = 1 is always feasible.
 
 #include "optim/linalg/cholesky.hpp"
+#include "optim/linalg/dot.hpp"
 #include "optim/types.hpp"
 
 #include <array>
@@ -60,6 +61,14 @@ public:
     linalg::cholesky_inverse_transpose(L, J0_);
     has_hessian_ = true;
     return true;
+  }
+
+  // Takes H through a factor of its inverse, J J^T = H^{-1}, J nonsingular but of any form
+  // (L^{-T} Q with Q orthogonal): what a quasi-Newton method updating J itself provides.
+  void set_inverse_factor(const Matrix<n, n>& J)
+  {
+    J0_ = J;
+    has_hessian_ = true;
   }
 
   // Forget the active set remembered for warm starts.
@@ -188,32 +197,21 @@ private:
       normal_(n) = sign * elastic_in_(i);
     }
     for (int k = 0; k < nva_; ++k) {
-      const double* Jk = J_.data() + k * nv;
-      double s = 0.0;
-      for (int i = 0; i < nva_; ++i) {
-        s += Jk[i] * normal_(i);
-      }
-      dvec_(k) = s;
+      dvec_(k) = linalg::dot(J_.data() + k * nv, normal_.data(), nva_);
     }
   }
 
   QpStatus run(const QpProblem<n, me, mi>& p, bool warm)
   {
     // Unconstrained minimum x = -H^{-1} a = -J J^T a, with a = (g, 0).
-    for (int j = 0; j < nv; ++j) {
-      for (int i = 0; i < nv; ++i) {
-        J_(i, j) = (i < n && j < n) ? J0_(i, j) : 0.0;
-      }
-    }
+    J_.template topLeftCorner<n, n>() = J0_;
+    J_.template bottomRows<1>().setZero();
+    J_.template rightCols<1>().setZero();
     if (nva_ == nv) {
       J_(n, n) = 1.0 / std::sqrt(options_.elastic_penalty);
     }
     for (int k = 0; k < nva_; ++k) {
-      double s = 0.0;
-      for (int i = 0; i < n; ++i) {
-        s += J_(i, k) * p.g(i);
-      }
-      dvec_(k) = s;
+      dvec_(k) = linalg::dot(J_.data() + k * nv, p.g.data(), n);
     }
     x_.setZero();
     for (int k = 0; k < nva_; ++k) {

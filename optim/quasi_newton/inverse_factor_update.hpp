@@ -1,0 +1,96 @@
+#pragma once
+// The BFGS update carried out on a factor Z of the inverse Hessian, Z Z^T = B^{-1}, in O(n^2):
+// Powell (1987), "Updating conjugate directions by the BFGS formula", Math. Programming
+// 38:29-46. The columns of Z are conjugate directions of B (Z^T B Z = I). With Z' = Z Q, Q
+// orthogonal such that Z'^T B s = sigma e_1, every column of Z' but the first is B-orthogonal
+// to s, so B+ = B - B s s^T B / s^T B s + r r^T / s^T r keeps them conjugate once their
+// component along s is removed; the first column becomes s / sqrt(s^T r):
+//   z+_1 = s / sqrt(s^T r),   z+_j = z'_j - (r^T z'_j / s^T r) s   (j >= 2).
+// Then Z+ Z+^T r = s exactly (the secant condition) whatever the rounding in Z. Any factor
+// Z = L^{-T} Q of B^{-1} serves the dual active-set QP, so Z need never be triangular.
+
+#include "optim/linalg/dot.hpp"
+#include "optim/types.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pkc::optim {
+
+struct InverseFactorUpdate {
+  bool applied = false;   // false: s^T r or B s unusable, Z unchanged
+  // |Z Z^T (B s) - s| / |s| (infinity norms) before the update: how far Z Z^T has drifted
+  // from the inverse of the B that produced Bs, along the step. Zero in exact arithmetic.
+  double mismatch = 0.0;
+};
+
+// Workspace of inverse_factor_update; sized by n, owned by the caller.
+template <int n>
+struct InverseFactorWorkspace {
+  Vector<n> w;  // Z^T B s, then the Householder vector
+  Vector<n> p;  // Z^T r
+  Vector<n> u;  // Z v
+  Vector<n> e;  // Z w = Z Z^T B s
+};
+
+// Applies the update of the header comment for the step s, the (possibly damped) gradient change
+// r with s^T r > 0, and Bs = B s of the matrix B before its own update. Q is one Householder
+// reflection, so Z is read twice and written once: about 5 n^2 multiply-adds.
+template <int n>
+InverseFactorUpdate inverse_factor_update(Matrix<n, n>& Z, const Vector<n>& s, const Vector<n>& r,
+                                          const Vector<n>& Bs, InverseFactorWorkspace<n>& ws)
+{
+  InverseFactorUpdate result;
+  const double sr = s.dot(r);
+  if (!(sr > 0.0)) {
+    return result;
+  }
+  for (int j = 0; j < n; ++j) {
+    const double* zj = Z.data() + static_cast<Eigen::Index>(j) * n;
+    ws.w(j) = linalg::dot(zj, Bs.data(), n);
+    ws.p(j) = linalg::dot(zj, r.data(), n);
+  }
+  const double w_norm2 = ws.w.squaredNorm();
+  if (!(w_norm2 > 0.0) || !std::isfinite(w_norm2)) {
+    return result;
+  }
+  // Householder v = w - sigma e_1, sigma = -sign(w_1) |w| (no cancellation): (I - beta v v^T) w = sigma e_1.
+  const double sigma = ws.w(0) >= 0.0 ? -std::sqrt(w_norm2) : std::sqrt(w_norm2);
+  ws.e.setZero();
+  ws.u.setZero();
+  for (int j = 0; j < n; ++j) {
+    const double* zj = Z.data() + static_cast<Eigen::Index>(j) * n;
+    const double wj = ws.w(j);
+    const double vj = j == 0 ? wj - sigma : wj;
+    for (int i = 0; i < n; ++i) {
+      ws.e(i) += zj[i] * wj;
+      ws.u(i) += zj[i] * vj;
+    }
+  }
+  ws.w(0) -= sigma;
+  const double beta = 2.0 / ws.w.squaredNorm();
+  double mismatch = 0.0;
+  for (int i = 0; i < n; ++i) {
+    mismatch = std::max(mismatch, std::abs(ws.e(i) - s(i)));
+  }
+  result.mismatch = mismatch / s.template lpNorm<Eigen::Infinity>();
+
+  const double ru = r.dot(ws.u);
+  const double inv_sr = 1.0 / sr;
+  for (int j = 1; j < n; ++j) {
+    double* zj = Z.data() + static_cast<Eigen::Index>(j) * n;
+    const double a = beta * ws.w(j);                  // z'_j = z_j - a u
+    const double c = (ws.p(j) - a * ru) * inv_sr;    // r^T z'_j / s^T r
+    for (int i = 0; i < n; ++i) {
+      zj[i] -= a * ws.u(i) + c * s(i);
+    }
+  }
+  const double scale = 1.0 / std::sqrt(sr);
+  for (int i = 0; i < n; ++i) {
+    Z(i, 0) = scale * s(i);
+  }
+  result.applied = true;
+  return result;
+}
+
+}  // namespace pkc::optim
