@@ -164,6 +164,9 @@ std::string run_b3_manipulability(const BenchOptions& options)
         merged.solve_ms.insert(merged.solve_ms.end(), one.solve_ms.begin(), one.solve_ms.end());
         merged.slsqp_ms.insert(merged.slsqp_ms.end(), one.slsqp_ms.begin(), one.slsqp_ms.end());
         merged.iterations.insert(merged.iterations.end(), one.iterations.begin(), one.iterations.end());
+        merged.slsqp_evaluations.insert(merged.slsqp_evaluations.end(), one.slsqp_evaluations.begin(),
+                                        one.slsqp_evaluations.end());
+        merged.objective_gap.insert(merged.objective_gap.end(), one.objective_gap.begin(), one.objective_gap.end());
         merged.failed += one.failed;
         merged.slsqp_failed += one.slsqp_failed;
       }
@@ -186,29 +189,41 @@ std::string run_b3_manipulability(const BenchOptions& options)
   }
   md << motion_table.str() << "\n";
 
+  // Cycle 0 is the first horizon, planned before the motion starts (cold: identity Hessian, no
+  // previous plan) and under no deadline; the MPC cycles proper are 1..60. Both are shown.
+  auto during_motion = [&](const std::vector<double>& v, int r) {
+    std::vector<double> out;
+    const std::size_t per_run = v.size() / static_cast<std::size_t>(std::max(1, r));
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (per_run == 0 || i % per_run != 0) {
+        out.push_back(v[i]);
+      }
+    }
+    return out;
+  };
   MarkdownTable timing({"solver", "cycles", "median [ms]", "p99 [ms]", "max [ms]", "max/median", "mean SQP iterations",
                         "deadline (100 ms) met", "failed"});
-  for (std::size_t i = 0; i < variants.size(); ++i) {
-    const Summary s = summarize(runs[i].solve_ms);
-    const Summary it = summarize(runs[i].iterations);
+  auto add_timing_row = [&](const std::string& label, const std::vector<double>& ms, const std::string& iterations,
+                            int failed) {
+    const Summary s = summarize(ms);
     int met = 0;
-    for (double t : runs[i].solve_ms) {
+    for (double t : ms) {
       met += t <= 100.0 ? 1 : 0;
     }
-    timing.add_row({"in-house SQP, " + variants[i].name, std::to_string(s.count), format(s.median, 3), format(s.p99, 3),
-                    format(s.max, 3), format(s.max / s.median, 1), format(it.mean, 2),
-                    format(100.0 * met / static_cast<double>(s.count), 1) + " %", std::to_string(runs[i].failed)});
+    timing.add_row({label, std::to_string(s.count), format(s.median, 3), format(s.p99, 3), format(s.max, 3),
+                    format(s.max / s.median, 1), iterations,
+                    format(100.0 * met / static_cast<double>(s.count), 1) + " %", std::to_string(failed)});
+  };
+  for (std::size_t i = 0; i < variants.size(); ++i) {
+    const std::string iters = format(summarize(runs[i].iterations).mean, 2);
+    add_timing_row("in-house SQP, " + variants[i].name + ", MPC cycles", during_motion(runs[i].solve_ms, options.repeat),
+                   format(summarize(during_motion(runs[i].iterations, options.repeat)).mean, 2), runs[i].failed);
+    add_timing_row("in-house SQP, " + variants[i].name + ", incl. the pre-motion plan", runs[i].solve_ms, iters,
+                   runs[i].failed);
     if (with_slsqp) {
-      const Summary n = summarize(runs[i].slsqp_ms);
-      const Summary ev = summarize(runs[i].slsqp_evaluations);
-      int n_met = 0;
-      for (double t : runs[i].slsqp_ms) {
-        n_met += t <= 100.0 ? 1 : 0;
-      }
-      timing.add_row({"NLopt SLSQP, same cycles", std::to_string(n.count), format(n.median, 3), format(n.p99, 3),
-                      format(n.max, 3), format(n.max / n.median, 1), format(ev.mean, 1) + " evals",
-                      format(100.0 * n_met / static_cast<double>(n.count), 1) + " %",
-                      std::to_string(runs[i].slsqp_failed)});
+      add_timing_row("NLopt SLSQP, same MPC cycles", during_motion(runs[i].slsqp_ms, options.repeat),
+                     format(summarize(during_motion(runs[i].slsqp_evaluations, options.repeat)).mean, 1) + " evals",
+                     runs[i].slsqp_failed);
     }
   }
   md << timing.str() << "\n";
