@@ -89,10 +89,10 @@ const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
 
 bool write_svg(const std::string& path, const Plot& plot)
 {
-  const double W = 720;
+  const double W = 860;
   const double H = 420;
   const double left = 70;
-  const double right = 170;
+  const double right = 300;
   const double top = 40;
   const double bottom = 55;
   double x0 = std::numeric_limits<double>::infinity();
@@ -148,9 +148,27 @@ bool write_svg(const std::string& path, const Plot& plot)
       << "' stroke='black'/><text x='" << px(x) << "' y='" << (H - bottom + 18) << "' text-anchor='middle'>"
       << format(x, xs < 1 ? 1 : 0) << "</text>\n";
   }
-  const double ys = tick_step(y1 - y0);
+  // Logarithmic axes get one tick per decade (at least), labelled with the value itself.
+  const double ys = plot.log_y ? std::max(1.0, std::round(tick_step(y1 - y0))) : tick_step(y1 - y0);
+  if (plot.log_y && y1 - y0 < 2.5) {
+    // Short logarithmic ranges: also mark 2 and 5 times each decade.
+    for (double d = std::floor(y0); d <= y1; d += 1.0) {
+      for (const double m : {2.0, 5.0}) {
+        const double t = d + std::log10(m);
+        if (t > y0 && t < y1) {
+          char label[32];
+          std::snprintf(label, sizeof label, "%g", std::pow(10.0, t));
+          f << "<line x1='" << (left - 3) << "' y1='" << pyt(t) << "' x2='" << left << "' y2='" << pyt(t)
+            << "' stroke='black'/><text x='" << (left - 8) << "' y='" << (pyt(t) + 4) << "' text-anchor='end'>"
+            << label << "</text>\n";
+        }
+      }
+    }
+  }
   for (double t = std::ceil(y0 / ys) * ys; t <= y1 + 1e-12; t += ys) {
-    const std::string label = plot.log_y ? "1e" + format(t, 0) : format(t, ys < 0.01 ? 3 : ys < 1 ? 2 : 0);
+    char decade[32];
+    std::snprintf(decade, sizeof decade, "%g", std::pow(10.0, t));
+    const std::string label = plot.log_y ? std::string(decade) : format(t, ys < 0.01 ? 3 : ys < 1 ? 2 : 0);
     f << "<line x1='" << (left - 5) << "' y1='" << pyt(t) << "' x2='" << left << "' y2='" << pyt(t)
       << "' stroke='black'/><line x1='" << left << "' y1='" << pyt(t) << "' x2='" << (W - right) << "' y2='"
       << pyt(t) << "' stroke='#eeeeee'/><text x='" << (left - 8) << "' y='" << (pyt(t) + 4)
