@@ -11,7 +11,9 @@
 //   lambda_k = lambda_{k+1} + w_k l_q,k + h A_k^T lambda_{k+1},   lambda_{node_count} = 0,
 //   g_k      = w_k l_u,k + h N_k^T lambda_{k+1}            (= h dH/du_k at interior nodes),
 // which makes g the exact gradient of that discretised cost (the discrete adjoint), so the
-// method and shooting share their optimum. Unconstrained, as in the seed: no (3d) rows.
+// method and shooting share their optimum. On acceleration level the state is (q, qd), the
+// forward sweep is the Newmark scheme (17b, 17c) and the backward sweep carries one costate for
+// each (see evaluate_gradient). Unconstrained, as in the seed: no (3d) rows.
 // Idle nodes (k >= node_count) have zero gradient and keep their controls.
 
 #include "control/ik/differential_ik.hpp"
@@ -30,7 +32,6 @@ namespace pkc {
 template <typename Model, int K, IkLevel Level, typename Objective>
 class IndirectGradientMethod {
 public:
-  static_assert(Level == IkLevel::velocity, "the indirect method is implemented on velocity level, as in the seed");
   static constexpr int N = Model::dof;
   static constexpr int M = Model::task_dim;
   static constexpr int num_variables = N * K;
@@ -62,14 +63,29 @@ public:
       const double h = horizon_.h;
       grad.setZero();
       Vec lambda = Vec::Zero();  // lambda_{k+1}; free final state: lambda(T) = 0
+      Vec mu = Vec::Zero();      // costate of qd_{k+1} (acceleration level)
       for (int k = horizon_.node_count - 1; k >= 0; --k) {
         const double w = horizon_.weight(k);
         auto g = grad.template segment<N>(k * N);
         g = w * lu_[at(k)];
-        g.noalias() += h * B_[at(k)].transpose() * lambda;  // seed eq. (21)
-        Vec lambda_k = lambda + w * lq_[at(k)];
-        lambda_k.noalias() += h * A_[at(k)].transpose() * lambda;  // seed eq. (20), Euler backwards
-        lambda = lambda_k;
+        if constexpr (Level == IkLevel::velocity) {
+          g.noalias() += h * B_[at(k)].transpose() * lambda;  // seed eq. (21)
+          Vec lambda_k = lambda + w * lq_[at(k)];
+          lambda_k.noalias() += h * A_[at(k)].transpose() * lambda;  // seed eq. (20), Euler backwards
+          lambda = lambda_k;
+        } else {
+          // Costates of the Newmark recursion (eqs. 17b, 17c) for the state (q, qd): with
+          // nu = h^2/2 lambda + h mu, dH/du = l_u + B^T nu, lambda_k = l_q + lambda + A_q^T nu,
+          // mu_k = mu + h lambda + A_qd^T nu.
+          const Vec nu = (0.5 * h * h) * lambda + h * mu;
+          g.noalias() += B_[at(k)].transpose() * nu;
+          Vec lambda_k = lambda + w * lq_[at(k)];
+          lambda_k.noalias() += A_[at(k)].transpose() * nu;
+          Vec mu_k = mu + h * lambda;
+          mu_k.noalias() += Aqd_[at(k)].transpose() * nu;
+          lambda = lambda_k;
+          mu = mu_k;
+        }
         lambda_[at(k)] = lambda;
       }
       return grad.allFinite();
@@ -82,12 +98,16 @@ public:
     [[nodiscard]] const Vec& costate(int k) const { return lambda_[at(k)]; }
 
   private:
-    // Seed eq. (19), forward Euler (12); with derivatives also A_k, B_k = N_k and l_q, l_u.
+    // Seed eq. (19): forward Euler (12) on velocity level, the Newmark scheme (17b, 17c) on
+    // acceleration level; with derivatives also A_k (A_qd,k), B_k = N_k and l_q, l_u.
     bool forward(const U& u_all, Derivatives derivatives, double& L)
     {
       const bool with_derivatives = derivatives == Derivatives::first_order;
+      // Acceleration level needs dJ/dq for Jdot even without gradients.
+      const Derivatives need = Level == IkLevel::velocity ? derivatives : Derivatives::first_order;
       const double h = horizon_.h;
       Vec q = horizon_.q_initial;
+      Vec qd = horizon_.qd_initial;
       L = 0.0;
       for (int k = 0; k < K; ++k) {
         q_[at(k)] = q;
@@ -95,7 +115,7 @@ public:
           continue;
         }
         const Vec u = u_all.template segment<N>(k * N);
-        if (evaluate_chain(model_, q, settings_.pseudo_inverse, derivatives, eval_) == PseudoInverseStatus::singular) {
+        if (evaluate_chain(model_, q, settings_.pseudo_inverse, need, eval_) == PseudoInverseStatus::singular) {
           return false;
         }
         const auto& ref = horizon_.reference[at(k)];
@@ -103,11 +123,20 @@ public:
         const double l = with_derivatives ? objective_(model_, eval_, u, t, &lq_[at(k)], &lu_[at(k)])
                                           : objective_(model_, eval_, u, t, nullptr, nullptr);
         L += horizon_.weight(k) * l;  // seed eq. (4a)
-        if (with_derivatives) {
-          velocity_ik_derivatives(eval_, ref, u, settings_.gains, A_[at(k)], B_[at(k)]);
+        if constexpr (Level == IkLevel::velocity) {
+          if (with_derivatives) {
+            velocity_ik_derivatives(eval_, ref, u, settings_.gains, A_[at(k)], B_[at(k)]);
+          }
+          q += h * velocity_ik(eval_, ref, u, settings_.gains);  // seed eq. (12)
+        } else {
+          if (with_derivatives) {
+            acceleration_ik_derivatives(model_, eval_, qd, ref, u, settings_.gains, A_[at(k)], Aqd_[at(k)], B_[at(k)]);
+          }
+          const Vec qdd = acceleration_ik(eval_, qd, ref, u, settings_.gains);
+          q += h * qd + (0.5 * h * h) * qdd;  // seed eq. (17c)
+          qd += h * qdd;                      // seed eq. (17b)
         }
-        q += h * velocity_ik(eval_, ref, u, settings_.gains);  // seed eq. (12)
-        if (!q.allFinite() || !std::isfinite(l)) {
+        if (!q.allFinite() || !qd.allFinite() || !std::isfinite(l)) {
           return false;
         }
       }
@@ -128,6 +157,7 @@ public:
     Nodes<Vec> lq_{};
     Nodes<Vec> lu_{};
     Nodes<Mat> A_{};
+    Nodes<Mat> Aqd_{};
     Nodes<Mat> B_{};
   };
 

@@ -29,6 +29,7 @@ template class optim::SqpSolver<
 
 template class IndirectGradientMethod<models::Panda, 15, IkLevel::velocity, PandaObjective>;
 template class IndirectGradientMethod<models::Planar4, 21, IkLevel::velocity, PlanarObjective>;
+template class IndirectGradientMethod<models::Planar4, 11, IkLevel::acceleration, PlanarObjective>;
 template class optim::ConjugateGradient<
     IndirectGradientMethod<models::Planar4, 21, IkLevel::velocity, PlanarObjective>::Sweeps>;
 

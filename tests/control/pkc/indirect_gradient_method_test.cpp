@@ -92,6 +92,48 @@ TEST(IndirectGradientMethod, CostateGradientMatchesCentralDifferencesPanda)
 
 // The same discretised cost and the same Euler recursion: the costate sweep is the shooting
 // adjoint (up to the order of floating-point operations).
+TEST(IndirectGradientMethod, AccelerationLevelCostateGradientMatchesCentralDifferences)
+{
+  using PlanarMethod = IndirectGradientMethod<models::Planar4, 10, IkLevel::acceleration, PlanarObjective>;
+  auto m = std::make_unique<PlanarMethod>(planar, kPlanarCost, PkcSettings{}, optim::ConjugateGradientSettings{});
+  set_up_horizon(m->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 8);
+  m->horizon().qd_initial = Eigen::Vector4d::Constant(0.05);
+  check_gradient(*m, 21);
+  using PandaMethod = IndirectGradientMethod<models::Panda, 5, IkLevel::acceleration, PandaObjective>;
+  auto p = std::make_unique<PandaMethod>(panda, kPandaCost, PkcSettings{}, optim::ConjugateGradientSettings{});
+  set_up_horizon(p->horizon(), panda, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0, 5);
+  check_gradient(*p, 22);
+}
+
+TEST(IndirectGradientMethod, AccelerationLevelGradientEqualsTheShootingSensitivities)
+{
+  constexpr int K = 9;
+  using Method = IndirectGradientMethod<models::Planar4, K, IkLevel::acceleration, PlanarObjective>;
+  using Shooting = ShootingProblem<models::Planar4, K, IkLevel::acceleration, kNoLimitRows, false, PlanarObjective>;
+  auto m = std::make_unique<Method>(planar, kPlanarCost, PkcSettings{}, optim::ConjugateGradientSettings{});
+  auto s = std::make_unique<Shooting>(planar, kPlanarCost, PkcSettings{});
+  set_up_horizon(m->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, K);
+  set_up_horizon(s->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, K);
+  SplitMix64 rng(23);
+  Method::U u;
+  for (int i = 0; i < Method::num_variables; ++i) {
+    u(i) = rng.uniform(-0.5, 0.5);
+  }
+  double L = 0.0;
+  Method::U g_costate;
+  ASSERT_TRUE(m->gradient_at(u, L, g_costate));
+  double f = 0.0;
+  optim::Vector<0> c;
+  optim::Vector<0> gi;
+  optim::Matrix<0, Shooting::num_variables> dc;
+  optim::Matrix<0, Shooting::num_variables> dg;
+  Shooting::X g_sensitivity;
+  ASSERT_TRUE(s->evaluate_functions(u, f, c, gi));
+  ASSERT_TRUE(s->evaluate_gradients(u, g_sensitivity, dc, dg));
+  EXPECT_NEAR(L, f, 1e-12 * std::abs(f));
+  EXPECT_LT((g_costate - g_sensitivity).lpNorm<Eigen::Infinity>(), 1e-11 * std::max(1.0, g_sensitivity.norm()));
+}
+
 TEST(IndirectGradientMethod, CostateGradientEqualsTheShootingAdjoint)
 {
   constexpr int K = 10;
