@@ -11,6 +11,7 @@
 #include "control/pkc/shooting_problem.hpp"
 #include "control/pkc/weighted_objective.hpp"
 #include "optim/splitmix64.hpp"
+#include "tests/control/pkc/test_horizon.hpp"
 #include "optim/sqp_solver.hpp"
 #include "tests/support/allocation_counter.hpp"
 #include "tests/support/gradient_check.hpp"
@@ -33,18 +34,6 @@ const PlanarObjective kPlanarCost{{4.0, 2.0, 1.0, -0.5, 0.3}};
 const PandaObjective kPandaCost{{0.0, 0.0, 0.001, -1.0, 0.3}};
 const PlanarObjective kB1Cost{{4.0, 2.0, 1.0, 0.0, 0.3}};  // benchmarks.md B1: 4 l_Jla + 2 l_Cmf + l_u
 
-template <typename Horizon, typename Model>
-void set_up_horizon(Horizon& hz, const Model& model, const Eigen::Vector3d& goal, double T, int node_count)
-{
-  using Vec = Eigen::Matrix<double, Model::dof, 1>;
-  hz.node_count = node_count;
-  hz.h = 0.1;
-  hz.t0 = 0.3;
-  hz.q_initial = Vec(model.q_comfort.data()) + Vec::Constant(0.05);
-  ChainEvaluation<Model::dof, Model::task_dim> e;
-  evaluate_chain(model, hz.q_initial, PseudoInverseSettings{}, Derivatives::none, e);
-  hz.sample(StraightLineTrajectory<Model::task_dim>(e.pose, goal, T));
-}
 
 template <typename Method>
 void check_gradient(Method& method, std::uint64_t seed)
@@ -78,7 +67,7 @@ TEST(IndirectGradientMethod, CostateGradientMatchesCentralDifferencesPlanar)
 {
   using Method = IndirectGradientMethod<models::Planar4, 12, IkLevel::velocity, PlanarObjective>;
   auto m = std::make_unique<Method>(planar, kPlanarCost, PkcSettings{}, optim::ConjugateGradientSettings{});
-  set_up_horizon(m->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 9);
+  test::set_up_horizon(m->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 9);
   check_gradient(*m, 21);
 }
 
@@ -86,7 +75,7 @@ TEST(IndirectGradientMethod, CostateGradientMatchesCentralDifferencesPanda)
 {
   using Method = IndirectGradientMethod<models::Panda, 6, IkLevel::velocity, PandaObjective>;
   auto m = std::make_unique<Method>(panda, kPandaCost, PkcSettings{}, optim::ConjugateGradientSettings{});
-  set_up_horizon(m->horizon(), panda, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0, 6);
+  test::set_up_horizon(m->horizon(), panda, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0, 6);
   check_gradient(*m, 22);
 }
 
@@ -96,12 +85,12 @@ TEST(IndirectGradientMethod, AccelerationLevelCostateGradientMatchesCentralDiffe
 {
   using PlanarMethod = IndirectGradientMethod<models::Planar4, 10, IkLevel::acceleration, PlanarObjective>;
   auto m = std::make_unique<PlanarMethod>(planar, kPlanarCost, PkcSettings{}, optim::ConjugateGradientSettings{});
-  set_up_horizon(m->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 8);
+  test::set_up_horizon(m->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 8);
   m->horizon().qd_initial = Eigen::Vector4d::Constant(0.05);
   check_gradient(*m, 21);
   using PandaMethod = IndirectGradientMethod<models::Panda, 5, IkLevel::acceleration, PandaObjective>;
   auto p = std::make_unique<PandaMethod>(panda, kPandaCost, PkcSettings{}, optim::ConjugateGradientSettings{});
-  set_up_horizon(p->horizon(), panda, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0, 5);
+  test::set_up_horizon(p->horizon(), panda, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0, 5);
   check_gradient(*p, 22);
 }
 
@@ -112,8 +101,8 @@ TEST(IndirectGradientMethod, AccelerationLevelGradientEqualsTheShootingSensitivi
   using Shooting = ShootingProblem<models::Planar4, K, IkLevel::acceleration, kNoLimitRows, false, PlanarObjective>;
   auto m = std::make_unique<Method>(planar, kPlanarCost, PkcSettings{}, optim::ConjugateGradientSettings{});
   auto s = std::make_unique<Shooting>(planar, kPlanarCost, PkcSettings{});
-  set_up_horizon(m->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, K);
-  set_up_horizon(s->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, K);
+  test::set_up_horizon(m->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, K);
+  test::set_up_horizon(s->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, K);
   SplitMix64 rng(23);
   Method::U u;
   for (int i = 0; i < Method::num_variables; ++i) {
@@ -141,8 +130,8 @@ TEST(IndirectGradientMethod, CostateGradientEqualsTheShootingAdjoint)
   using S = ShootingProblem<models::Planar4, K, IkLevel::velocity, kNoLimitRows, false, PlanarObjective>;
   auto m = std::make_unique<Method>(planar, kPlanarCost, PkcSettings{}, optim::ConjugateGradientSettings{});
   auto s = std::make_unique<S>(planar, kPlanarCost, PkcSettings{});
-  set_up_horizon(m->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, K);
-  set_up_horizon(s->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, K);
+  test::set_up_horizon(m->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, K);
+  test::set_up_horizon(s->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, K);
   s->set_objective_gradient(ObjectiveGradient::adjoint);
   SplitMix64 rng(23);
   Method::U u;
@@ -167,7 +156,7 @@ PandaIndirect g_panda_indirect(panda, kPandaCost, PkcSettings{}, optim::Conjugat
 
 TEST(IndirectGradientMethod, AnIterationAllocatesNothing)
 {
-  set_up_horizon(g_panda_indirect.horizon(), panda, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0, 15);
+  test::set_up_horizon(g_panda_indirect.horizon(), panda, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0, 15);
   g_panda_indirect.start(PandaIndirect::U::Zero());
   ASSERT_EQ(g_panda_indirect.status(), optim::SolveStatus::running);
   const test::NoHeapScope scope;
@@ -182,7 +171,7 @@ TEST(IndirectGradientMethod, StopsAtTheIterationLimit)
   optim::ConjugateGradientSettings cg;
   cg.max_iterations = 2;
   auto m = std::make_unique<Method>(planar, kB1Cost, PkcSettings{}, cg);
-  set_up_horizon(m->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 12);
+  test::set_up_horizon(m->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 12);
   double L0 = 0.0;
   ASSERT_TRUE(m->cost_at(Method::U::Zero(), L0));
   EXPECT_EQ(m->solve(Method::U::Zero()), optim::SolveStatus::iteration_limit);

@@ -5,6 +5,7 @@
 #include "control/models/planar4.hpp"
 #include "control/pkc/shooting_problem.hpp"
 #include "control/pkc/weighted_objective.hpp"
+#include "tests/control/pkc/test_horizon.hpp"
 #include "tests/support/gradient_check.hpp"
 #include "optim/splitmix64.hpp"
 
@@ -22,19 +23,8 @@ constexpr LimitRows kAllLimits{true, true, true};
 template <typename Problem>
 void set_up_horizon(Problem& p, const auto& model, const Eigen::Vector3d& goal, double T, int node_count)
 {
-  using Vec = typename Problem::Vec;
-  auto& hz = p.horizon();
-  hz.node_count = node_count;
-  hz.h = 0.1;
-  hz.t0 = 0.3;
-  hz.q_initial = Vec(model.q_comfort.data()) + Vec::Constant(0.05);
-  hz.qd_initial = Vec::Constant(0.02);
-  hz.u_previous = Vec::Constant(0.3);
-  ChainEvaluation<Problem::N, Problem::M> e;
-  evaluate_chain(model, hz.q_initial, PseudoInverseSettings{}, Derivatives::none, e);
-  hz.sample(StraightLineTrajectory<Problem::M>(e.pose, goal, T));
+  test::set_up_horizon(p.horizon(), model, goal, T, node_count);
 }
-
 template <typename Problem>
 void check_derivatives(Problem& p, std::uint64_t seed)
 {
