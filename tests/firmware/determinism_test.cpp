@@ -1,6 +1,7 @@
 // Bit-exact reproducibility on the virtual clock: identical runs give identical joint-target
 // streams, and how the MPC's work is sliced over minor frames changes no plan.
 
+#include "tests/firmware/bit_identical.hpp"
 #include "tests/firmware/panda_rig.hpp"
 
 #include <gtest/gtest.h>
@@ -38,24 +39,7 @@ RunRecord run(const test::RigOptions& options, int frames)
   return r;
 }
 
-bool bit_identical(const std::vector<double>& a, const std::vector<double>& b)
-{
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
-
-bool bit_identical(const panda::Plan& a, const panda::Plan& b)
-{
-  if (a.start_ns != b.start_ns || a.node_spacing_ns != b.node_spacing_ns || a.node_count != b.node_count ||
-      a.sequence != b.sequence) {
-    return false;
-  }
-  for (std::size_t k = 0; k < a.u.size(); ++k) {
-    if (std::memcmp(a.u[k].data(), b.u[k].data(), sizeof(double) * 7) != 0) {
-      return false;
-    }
-  }
-  return true;
-}
+using pkc::test::bit_identical;
 
 TEST(Determinism, TwoRunsWithTheSameInputsGiveBitIdenticalJointTargetStreams)
 {

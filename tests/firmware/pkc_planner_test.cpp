@@ -6,6 +6,7 @@
 #include "firmware/executive/deterministic_executive.hpp"
 #include "firmware/runtime/steady_stopwatch.hpp"
 #include "firmware/tasks/pkc_planner.hpp"
+#include "tests/firmware/bit_identical.hpp"
 #include "tests/firmware/ideal_arm.hpp"
 #include "tests/firmware/panda_rig.hpp"
 #include "tests/support/allocation_counter.hpp"
@@ -96,24 +97,7 @@ PkcRun run(const PkcRigOptions& options, int frames)
   return r;
 }
 
-bool bit_identical(const std::vector<double>& a, const std::vector<double>& b)
-{
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
-
-bool bit_identical(const panda::PkcPlan& a, const panda::PkcPlan& b)
-{
-  if (a.start_ns != b.start_ns || a.node_spacing_ns != b.node_spacing_ns || a.node_count != b.node_count ||
-      a.sequence != b.sequence) {
-    return false;
-  }
-  for (std::size_t k = 0; k < a.u.size(); ++k) {
-    if (std::memcmp(a.u[k].data(), b.u[k].data(), sizeof(double) * 7) != 0) {
-      return false;
-    }
-  }
-  return true;
-}
+using pkc::test::bit_identical;
 
 static_assert(NullspacePlanner<panda::PkcPlanner, 7, panda::kPkcNodes>);
 
