@@ -49,9 +49,10 @@ struct PolyhedralProjection {
   }
 };
 
-// The Panda MPC size of the issue (105 variables, 630 inequality rows), and a 7-joint problem
-// with equalities.
+// The Panda MPC size of the issue (105 variables, 630 inequality rows), a 7-joint problem with
+// equalities, and an unconstrained one (the limited-memory path) of the B1 global-horizon size.
 template class SqpSolver<PolyhedralProjection<105, 0, 630>>;
 template class SqpSolver<PolyhedralProjection<7, 3, 14>>;
+template class SqpSolver<PolyhedralProjection<204, 0, 0>>;
 
 }  // namespace pkc::optim

@@ -34,6 +34,12 @@ struct SqpSettings {
   double infeasible_delta = 1.0 - 1e-7;
 
   int qp_max_iterations_factor = 4;  // QP iterations allowed per constraint row and bound
+
+  // Problems without constraints or finite bounds: 0 keeps the dense BFGS model (O(n^2) per
+  // iteration); m > 0 uses L-BFGS with the newest m pairs (O(m n), Ipopt's
+  // limited_memory_max_history), for large n where the dense update dominates the iteration.
+  static constexpr int max_limited_memory_history = 16;
+  int limited_memory_history = 0;
 };
 
 }  // namespace pkc::optim

@@ -5,7 +5,8 @@
 // the previous active set, relaxed when the linearisation is inconsistent) and globalises with
 // the L1 exact-penalty merit and Armijo backtracking, trying a second-order correction when
 // the full step is rejected (Maratos effect). Problems with neither constraints nor finite
-// bounds take BFGS steps with a strong-Wolfe line search instead. The QP receives the model
+// bounds take BFGS steps with a strong-Wolfe line search instead, with the dense model or, when
+// SqpSettings::limited_memory_history > 0, the limited-memory one. The QP receives the model
 // as Z with Z Z^T = B^{-1}, which each BFGS update carries along in O(n^2) (Powell 1987, see
 // inverse_factor_update.hpp) instead of an O(n^3) refactorisation per iteration; Z is rebuilt
 // from B only if the two drift apart. All buffers are members: place the solver in static
@@ -24,6 +25,7 @@
 #include "optim/qp/dual_active_set_qp.hpp"
 #include "optim/quasi_newton/damped_bfgs.hpp"
 #include "optim/quasi_newton/inverse_factor_update.hpp"
+#include "optim/quasi_newton/limited_memory_bfgs.hpp"
 #include "optim/solve_status.hpp"
 #include "optim/sqp_report.hpp"
 #include "optim/sqp_settings.hpp"
@@ -33,6 +35,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace pkc::optim {
 
@@ -50,6 +53,9 @@ public:
   // Cold start: identity Hessian, no remembered active set.
   void start(P& problem, const Vector<nx>& x0)
   {
+    if constexpr (may_be_unconstrained) {
+      lbfgs_.set_history(settings_.limited_memory_history);
+    }
     reset_hessian();
     qp_.clear_warm_start();
     begin(problem, x0);
@@ -93,6 +99,10 @@ private:
   // a model error does not slow the quasi-Newton steps. B3 (98 variables, hundreds of warm
   // updates) stays near 1e-14; the nearly singular B of HS023 crosses it a few times.
   static constexpr double inverse_factor_drift = 1e-8;
+  // Only a problem without constraint rows can be unconstrained; only it stores L-BFGS pairs.
+  static constexpr bool may_be_unconstrained = ne == 0 && ni == 0;
+  static constexpr int limited_memory_capacity = SqpSettings::max_limited_memory_history;
+  struct NoLimitedMemory {};
   enum class Evaluation { ok, failed, budget };
 
   void begin(P& problem, const Vector<nx>& x0)
@@ -110,6 +120,7 @@ private:
     for (int j = 0; j < nx; ++j) {
       unconstrained_ = unconstrained_ && lower_(j) == -inf && upper_(j) == inf;
     }
+    limited_memory_ = unconstrained_ && settings_.limited_memory_history > 0;
     project(x0, x_);
     const Evaluation e = evaluate(problem, x_, f_, c_, g_);
     if (e != Evaluation::ok) {
@@ -251,6 +262,9 @@ private:
     B_.setIdentity();
     Z_.setIdentity();
     hessian_scaled_ = false;
+    if constexpr (may_be_unconstrained) {
+      lbfgs_.clear();
+    }
   }
 
   // Z from a fresh Cholesky factor of B, Z = L^{-T}: O(n^3), only when the O(n^2) updates of Z
@@ -263,6 +277,13 @@ private:
 
   SolveStatus iterate(P& problem)
   {
+    if constexpr (may_be_unconstrained) {
+      if (limited_memory_) {
+        lbfgs_.apply_inverse(grad_f_, d_);
+        d_ = -d_;
+        return finish_iteration(problem);
+      }
+    }
     if (!all_finite(Z_)) {
       reset_hessian();
     }
@@ -291,6 +312,12 @@ private:
     lambda_ = qp_.lambda();
     mu_ = qp_.mu();
     z_ = qp_.z();
+    return finish_iteration(problem);
+  }
+
+  // Convergence test, line search and model update for the step d_ and the multipliers of it.
+  SolveStatus finish_iteration(P& problem)
+  {
     if (!d_.allFinite()) {
       return SolveStatus::non_finite;
     }
@@ -372,7 +399,9 @@ private:
       step = std::max(step, std::abs(std::min(std::max(x_(j) + d_(j), lower_(j)), upper_(j)) - x_(j)));
     }
     // The model's predicted change of f, below f's resolution: no line search can see progress.
-    const double predicted = std::abs(grad_f_.dot(d_)) + hessian_quadratic_form(d_);
+    // With the limited-memory model B d = -grad f, so d^T B d = -grad f^T d.
+    const double curvature = limited_memory_ ? -grad_f_.dot(d_) : hessian_quadratic_form(d_);
+    const double predicted = std::abs(grad_f_.dot(d_)) + curvature;
     const bool invisible = predicted <= 10.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(f_));
     if (!invisible && step > settings_.step_tolerance * std::max(1.0, x_.template lpNorm<Eigen::Infinity>())) {
       return Convergence::no;
@@ -638,6 +667,12 @@ private:
     s_ = x_ - x_previous_;
     lagrangian_gradient(y_);
     y_ -= grad_lagrangian_;
+    if constexpr (may_be_unconstrained) {
+      if (limited_memory_) {
+        lbfgs_.push(s_, y_);  // the Wolfe step guarantees s^T y > 0; push guards rounding
+        return;
+      }
+    }
     // Variables held at a bound before and after the step sample no curvature the QP can use;
     // their gradient change (coupling to the moving ones) would inflate B under Powell damping.
     for (int j = 0; j < nx; ++j) {
@@ -680,6 +715,9 @@ private:
   bool hessian_scaled_ = false;
   bool hessian_reset_ = false;
   bool unconstrained_ = false;
+  bool limited_memory_ = false;
+  [[no_unique_address]] std::conditional_t<may_be_unconstrained,
+                                           LimitedMemoryBfgs<nx, limited_memory_capacity>, NoLimitedMemory> lbfgs_;
   double delta_ = 0.0;
 
   Vector<nx> lower_;

@@ -35,6 +35,9 @@ optim::SqpSettings b1_sqp_settings()
   s.max_iterations = 500;
   s.max_evaluations = 5000;
   s.stationarity_tolerance = 1e-6;
+  // B1 has no constraints: L-BFGS, since the dense 204 x 204 model cost three quarters of each
+  // iteration (docs/benchmarks.md).
+  s.limited_memory_history = 8;
   return s;
 }
 
