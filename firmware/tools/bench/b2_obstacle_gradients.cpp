@@ -108,10 +108,20 @@ std::pair<Outcome, Outcome> analytic_and_fd(const ObstacleScenario& sc, const ty
   return {a, f};
 }
 
-// Median wall time of one evaluate_functions + evaluate_gradients at x, analytic and by forward
-// differences: the pure cost of the derivatives, without the QP.
+struct DerivativeCost {
+  double analytic_us = 0.0;            // evaluate_functions + evaluate_gradients, analytic
+  double forward_difference_us = 0.0;  // the same by forward differences
+  double functions_us = 0.0;           // evaluate_functions alone (t_f)
+  double jacobian_write_us = 0.0;      // one pass over the dense Jacobians (W)
+};
+
+// Median wall times at x of one function + gradient evaluation, analytic and by forward
+// differences (the pure cost of the derivatives, without the QP), and of the two parts every
+// method pays: one function evaluation and one pass over the dense Jacobians the NLP interface
+// returns. Forward differences cost (n + 1) t_f + W, so no analytic method can be faster than
+// that by more than ((n + 1) t_f + W) / (t_f + W).
 template <typename Problem>
-std::pair<double, double> gradient_evaluation_us(const ObstacleScenario& sc, const typename Problem::X& x)
+DerivativeCost gradient_evaluation_us(const ObstacleScenario& sc, const typename Problem::X& x)
 {
   auto problem = std::make_unique<Problem>(planar, sc.objective(1.0), PkcSettings{});
   set_up(*problem, sc);
@@ -122,18 +132,28 @@ std::pair<double, double> gradient_evaluation_us(const ObstacleScenario& sc, con
   auto dc = std::make_unique<optim::Matrix<Problem::num_equality, Problem::num_variables>>();
   auto dg = std::make_unique<optim::Matrix<Problem::num_inequality, Problem::num_variables>>();
   double f = 0.0;
-  auto time_us = [&](auto& p) {
+  const auto median_us = [](int repetitions, const auto& work) {
     std::vector<double> samples;
-    for (int r = 0; r < 21; ++r) {
+    for (int r = 0; r < repetitions; ++r) {
       const auto t0 = std::chrono::steady_clock::now();
-      p.evaluate_functions(x, f, *c, *g);
-      p.evaluate_gradients(x, grad, *dc, *dg);
+      work();
       samples.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
     }
     return summarize(samples).median;
   };
-  const double analytic = time_us(*problem);
-  return {analytic, time_us(*fd)};
+  const auto derivatives = [&](auto& p) {
+    p.evaluate_functions(x, f, *c, *g);
+    p.evaluate_gradients(x, grad, *dc, *dg);
+  };
+  DerivativeCost cost;
+  cost.analytic_us = median_us(201, [&] { derivatives(*problem); });
+  cost.forward_difference_us = median_us(21, [&] { derivatives(*fd); });
+  cost.functions_us = median_us(201, [&] { problem->evaluate_functions(x, f, *c, *g); });
+  cost.jacobian_write_us = median_us(201, [&] {
+    dc->setZero();
+    dg->setZero();
+  });
+  return cost;
 }
 
 struct MotionFacts {
@@ -199,8 +219,8 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
     }
   }
   progress_done();
-  const auto [shoot_a_us, shoot_fd_us] = gradient_evaluation_us<Shooting>(sc, xs);
-  const auto [coll_a_us, coll_fd_us] = gradient_evaluation_us<Collocation>(sc, *xc);
+  const DerivativeCost shoot = gradient_evaluation_us<Shooting>(sc, xs);
+  const DerivativeCost coll = gradient_evaluation_us<Collocation>(sc, *xc);
   const MotionFacts rmrc = execute(sc, {});
   std::ostringstream md;
   md << "### B2 — planar4-obstacle, analytic vs forward-difference gradients (seed Table I)\n\n"
@@ -219,13 +239,20 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
                format(m.min_distance, 3)});
   }
   md << t.str() << "\n";
-  MarkdownTable ge({"method", "one function + gradient evaluation, analytic [us]", "forward differences [us]", "ratio"});
-  ge.add_row({"shooting (156 variables, 928 limit rows)", format(shoot_a_us, 1), format(shoot_fd_us, 1),
-              format(shoot_fd_us / shoot_a_us, 1) + "x"});
-  ge.add_row({"collocation (308 variables, 152 defects)", format(coll_a_us, 1), format(coll_fd_us, 1),
-              format(coll_fd_us / coll_a_us, 1) + "x"});
-  md << "Cost of the derivatives alone (median of 21, at the initial guess; the seed's time was dominated by "
-        "derivative evaluations, ours by the QP, so the whole-solve ratio above is smaller):\n\n"
+  MarkdownTable ge({"method", "one function + gradient evaluation, analytic [us]", "forward differences [us]", "ratio",
+                   "function evaluation t_f [us]", "dense Jacobian pass W [us]", "bound ((n+1) t_f + W) / (t_f + W)"});
+  const auto add = [&](const std::string& name, const DerivativeCost& d, int n) {
+    const double bound = ((n + 1) * d.functions_us + d.jacobian_write_us) / (d.functions_us + d.jacobian_write_us);
+    ge.add_row({name, format(d.analytic_us, 1), format(d.forward_difference_us, 1),
+                format(d.forward_difference_us / d.analytic_us, 1) + "x", format(d.functions_us, 1),
+                format(d.jacobian_write_us, 1), format(bound, 1) + "x"});
+  };
+  add("shooting (156 variables, 928 limit rows)", shoot, Shooting::num_variables);
+  add("collocation (308 variables, 152 defects)", coll, Collocation::num_variables);
+  md << "Cost of the derivatives alone (medians, at the initial guess; the seed's time was dominated by "
+        "derivative evaluations, ours by the QP, so the whole-solve ratio above is smaller). Every method pays one "
+        "function evaluation t_f and one pass W over the dense constraint Jacobians of the NLP interface; forward "
+        "differences cost (n + 1) t_f + W, which bounds the ratio any analytic gradient can reach:\n\n"
      << ge.str() << "\nRMRC on the same scenario: minimum link-obstacle distance " << format(rmrc.min_distance, 3)
      << " m (scenarios.md: -0.120 m).\n\n";
   std::cout << md.str() << std::flush;
