@@ -3,8 +3,10 @@
 // nullspace controls u_k only; the joint trajectory follows by forward simulation of the
 // differential IK, forward Euler on velocity level (seed eq. 12) or the explicit Newmark scheme on
 // acceleration level (eqs. 17b, 17c). Gradients are analytic: forward sensitivities (eqs. 13–17)
-// stored block-wise, exploiting that dq_k/du_j = 0 for j >= k (lower block-triangular), or, for
-// the objective alone, one adjoint (reverse) sweep.
+// swept one control u_j at a time, exploiting that dq_k/du_j = 0 for j >= k (lower
+// block-triangular), so that only one block column of sensitivities is ever stored and each
+// entry of the limit Jacobian is written once; or, for the objective alone, one adjoint
+// (reverse) sweep.
 //
 // The class is an NLP for optim::SqpSolver: inequality rows g(x) <= 0 are the joint limits (3d)
 // selected by `Limits`, two rows (upper, lower) per joint and node. With `FixFirst` the first
@@ -77,7 +79,7 @@ public:
 
   bool evaluate_functions(const X& x, double& f, optim::Vector<num_equality>&, optim::Vector<num_inequality>& g)
   {
-    if (!rollout(x, Derivatives::none, false)) {
+    if (!rollout(x, Derivatives::none)) {
       return false;
     }
     f = objective_value();
@@ -88,16 +90,22 @@ public:
   bool evaluate_gradients(const X& x, X& grad_f, optim::Matrix<num_equality, num_variables>&,
                           optim::Matrix<num_inequality, num_variables>& dg)
   {
-    const bool need_sensitivities = num_inequality > 0 || gradient_method_ == ObjectiveGradient::forward_sensitivity;
-    if (!rollout(x, Derivatives::first_order, need_sensitivities)) {
+    if (!rollout(x, Derivatives::first_order)) {
       return false;
     }
-    if (gradient_method_ == ObjectiveGradient::adjoint && velocity_level) {
+    const bool adjoint = gradient_method_ == ObjectiveGradient::adjoint && velocity_level;
+    if (adjoint) {
       adjoint_gradient(grad_f);
-    } else {
-      sensitivity_gradient(grad_f);
     }
-    fill_limit_jacobian(dg);
+    if (num_inequality > 0 || !adjoint) {
+      for (int j = first_free; j < K; ++j) {
+        propagate_sensitivities(j);
+        if (!adjoint) {
+          sensitivity_gradient(j, grad_f);
+        }
+        fill_limit_jacobian(j, dg);
+      }
+    }
     return true;
   }
 
@@ -109,13 +117,11 @@ public:
 private:
   template <typename T>
   using Nodes = std::array<T, static_cast<std::size_t>(K)>;
-  template <typename T>
-  using NodePairs = std::array<std::array<T, static_cast<std::size_t>(K)>, static_cast<std::size_t>(K)>;
   static constexpr auto at(int k) { return static_cast<std::size_t>(k); }
 
   // Simulates the horizon; with derivatives, also the local Jacobians A_k = df/dq (A_qd on
-  // acceleration level), B_k = df/du = N_k and the cost gradients, and optionally the sensitivities.
-  bool rollout(const X& x, Derivatives derivatives, bool with_sensitivities)
+  // acceleration level), B_k = df/du = N_k and the cost gradients.
+  bool rollout(const X& x, Derivatives derivatives)
   {
     const int n_nodes = horizon_.node_count;
     const bool with_derivatives = derivatives == Derivatives::first_order;
@@ -163,49 +169,47 @@ private:
         return false;
       }
     }
-    if (with_sensitivities) {
-      propagate_sensitivities(n_nodes);
-    }
     return true;
   }
 
-  // Seed eqs. (14) and (17): block (k, j) holds d(.)_k / du_j; zero for j > k (and j = k for q).
-  void propagate_sensitivities(int n_nodes)
+  // Seed eqs. (14) and (17) for one control u_j: S_q[k] = dq_k/du_j, S_qd[k] = dqd_k/du_j (the
+  // joint velocity on velocity level), S_qdd[k] = dqdd_k/du_j (acceleration level). They are zero
+  // up to node j (q_j does not depend on u_j); from there the recursion overwrites them up to the
+  // last active node, beyond which no row reads them.
+  void propagate_sensitivities(int j)
   {
     const double h = horizon_.h;
-    for (int j = 0; j < K; ++j) {
-      Sq_[0][at(j)].setZero();
-      Sqd_[0][at(j)].setZero();
-    }
-    for (int k = 0; k < n_nodes; ++k) {
-      for (int j = 0; j <= k; ++j) {
-        const Mat& Sq = Sq_[at(k)][at(j)];
-        if constexpr (velocity_level) {
-          Mat& Sqd = Sqd_[at(k)][at(j)];
-          Sqd.noalias() = A_[at(k)] * Sq;
-          if (j == k) {
-            Sqd += B_[at(k)];
-          }
-          if (k + 1 < K) {
-            Sq_[at(k + 1)][at(j)] = Sq + h * Sqd;
-          }
-        } else {
-          const Mat& Sqd = Sqd_[at(k)][at(j)];
-          Mat& Sqdd = Sqdd_[at(k)][at(j)];
-          Sqdd.noalias() = A_[at(k)] * Sq;
-          Sqdd.noalias() += Aqd_[at(k)] * Sqd;
-          if (j == k) {
-            Sqdd += B_[at(k)];
-          }
-          if (k + 1 < K) {
-            Sqd_[at(k + 1)][at(j)] = Sqd + h * Sqdd;
-            Sq_[at(k + 1)][at(j)] = Sq + h * Sqd + (0.5 * h * h) * Sqdd;
-          }
-        }
+    const int n_nodes = horizon_.node_count;
+    for (int k = 0; k <= j && k < K; ++k) {
+      Sq_[at(k)].setZero();
+      Sqd_[at(k)].setZero();
+      if constexpr (!velocity_level) {
+        Sqdd_[at(k)].setZero();
       }
-      if (k + 1 < K) {
-        Sq_[at(k + 1)][at(k + 1)].setZero();
-        Sqd_[at(k + 1)][at(k + 1)].setZero();
+    }
+    for (int k = j; k < n_nodes; ++k) {
+      const Mat& Sq = Sq_[at(k)];
+      if constexpr (velocity_level) {
+        Mat& Sqd = Sqd_[at(k)];
+        Sqd.noalias() = A_[at(k)] * Sq;
+        if (k == j) {
+          Sqd += B_[at(k)];
+        }
+        if (k + 1 < K) {
+          Sq_[at(k + 1)] = Sq + h * Sqd;
+        }
+      } else {
+        const Mat& Sqd = Sqd_[at(k)];
+        Mat& Sqdd = Sqdd_[at(k)];
+        Sqdd.noalias() = A_[at(k)] * Sq;
+        Sqdd.noalias() += Aqd_[at(k)] * Sqd;
+        if (k == j) {
+          Sqdd += B_[at(k)];
+        }
+        if (k + 1 < K) {
+          Sqd_[at(k + 1)] = Sqd + h * Sqdd;
+          Sq_[at(k + 1)] = Sq + h * Sqd + (0.5 * h * h) * Sqdd;
+        }
       }
     }
   }
@@ -219,18 +223,17 @@ private:
     return f;
   }
 
-  // Seed eq. (16), summed with the trapezoidal weights of (4a).
-  void sensitivity_gradient(X& grad) const
+  // Seed eq. (16) for the block of u_j, summed with the trapezoidal weights of (4a).
+  void sensitivity_gradient(int j, X& grad) const
   {
-    grad.setZero();
-    for (int k = 0; k < horizon_.node_count; ++k) {
-      const double w = horizon_.weight(k);
-      for (int j = first_free; j <= k; ++j) {
-        grad.template segment<N>((j - first_free) * N).noalias() += w * Sq_[at(k)][at(j)].transpose() * lq_[at(k)];
-      }
-      if (k >= first_free) {
-        grad.template segment<N>((k - first_free) * N) += w * lu_[at(k)];
-      }
+    auto g = grad.template segment<N>((j - first_free) * N);
+    if (j >= horizon_.node_count) {
+      g.setZero();
+      return;
+    }
+    g = horizon_.weight(j) * lu_[at(j)];
+    for (int k = j + 1; k < horizon_.node_count; ++k) {
+      g.noalias() += horizon_.weight(k) * Sq_[at(k)].transpose() * lq_[at(k)];
     }
   }
 
@@ -310,55 +313,67 @@ private:
     }
   }
 
-  // Writes +S (upper row) and -S (lower row) for block column j.
+  // The upper (+S) and lower (-S) row of a limit pair, in the block column of one control.
   template <typename D>
   static void jacobian_pair(D& dg, int row, int col, const Mat& S)
   {
     dg.template block<N, N>(row, col) = S;
     dg.template block<N, N>(row + N, col) = -S;
   }
+  template <typename D>
+  static void zero_pair(D& dg, int row, int col)
+  {
+    dg.template block<2 * N, N>(row, col).setZero();
+  }
 
-  [[nodiscard]] Mat acceleration_sensitivity(int k, int j) const
+  [[nodiscard]] Mat acceleration_sensitivity(int k) const
   {
     if constexpr (!velocity_level) {
-      return Sqdd_[at(k)][at(j)];
+      return Sqdd_[at(k)];
     }
     const int last = horizon_.node_count - 1;
     const double h = horizon_.h;
-    auto Sqd = [&](int node) -> Mat { return j <= node ? Sqd_[at(node)][at(j)] : Mat::Zero().eval(); };
     if (k == 0) {
-      return (Sqd(1) - Sqd(0)) / h;
+      return (Sqd_[1] - Sqd_[0]) / h;
     }
     if (k == last) {
-      return (Sqd(k) - Sqd(k - 1)) / h;
+      return (Sqd_[at(k)] - Sqd_[at(k - 1)]) / h;
     }
-    return (Sqd(k + 1) - Sqd(k - 1)) / (2.0 * h);
+    return (Sqd_[at(k + 1)] - Sqd_[at(k - 1)]) / (2.0 * h);
   }
 
-  void fill_limit_jacobian(optim::Matrix<num_inequality, num_variables>& dg) const
+  // Block column of u_j, every row written (zeros included): the sensitivities of the sweep for
+  // u_j where the row depends on it, zero elsewhere.
+  void fill_limit_jacobian(int j, optim::Matrix<num_inequality, num_variables>& dg) const
   {
     if constexpr (num_inequality > 0) {
-      dg.setZero();
-      int row = 0;
+      const int col = (j - first_free) * N;
       const int n_nodes = horizon_.node_count;
+      int row = 0;
+      // Rows before node j (j - 1 for the central-difference accelerations) and beyond the
+      // active nodes do not depend on u_j.
       for (int n = 0; n < position_nodes; ++n, row += 2 * N) {
         const int k = 1 + n;
-        for (int j = first_free; j < k && k < n_nodes; ++j) {
-          jacobian_pair(dg, row, (j - first_free) * N, Sq_[at(k)][at(j)]);
+        if (k > j && k < n_nodes) {
+          jacobian_pair(dg, row, col, Sq_[at(k)]);
+        } else {
+          zero_pair(dg, row, col);
         }
       }
       for (int n = 0; n < velocity_nodes; ++n, row += 2 * N) {
         const int k = velocity_first_node + n;
-        const int last_j = velocity_level ? k : k - 1;
-        for (int j = first_free; j <= last_j && k < n_nodes; ++j) {
-          jacobian_pair(dg, row, (j - first_free) * N, Sqd_[at(k)][at(j)]);
+        if (k >= j && k < n_nodes) {
+          jacobian_pair(dg, row, col, Sqd_[at(k)]);
+        } else {
+          zero_pair(dg, row, col);
         }
       }
       for (int n = 0; n < acceleration_nodes; ++n, row += 2 * N) {
         const int k = acceleration_first_node + n;
-        const int last_j = velocity_level ? std::min(k + 1, n_nodes - 1) : k;
-        for (int j = first_free; j <= last_j && k < n_nodes; ++j) {
-          jacobian_pair(dg, row, (j - first_free) * N, acceleration_sensitivity(k, j));
+        if (k + 1 >= j && k < n_nodes) {
+          jacobian_pair(dg, row, col, acceleration_sensitivity(k));
+        } else {
+          zero_pair(dg, row, col);
         }
       }
     }
@@ -380,9 +395,10 @@ private:
   Nodes<Mat> A_{};
   Nodes<Mat> Aqd_{};
   Nodes<Mat> B_{};
-  NodePairs<Mat> Sq_{};
-  NodePairs<Mat> Sqd_{};
-  NodePairs<Mat> Sqdd_{};
+  // One block column of the sensitivities, for the control of the current sweep.
+  Nodes<Mat> Sq_{};
+  Nodes<Mat> Sqd_{};
+  Nodes<Mat> Sqdd_{};
 };
 
 }  // namespace pkc
