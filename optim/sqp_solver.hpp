@@ -48,14 +48,16 @@ public:
   static_assert(nx > 0, "an NLP needs at least one variable");
   static_assert(ne >= 0 && ni >= 0, "constraint counts are sizes");
 
-  explicit SqpSolver(const SqpSettings& settings) : settings_(settings) {}
-
-  // Cold start: identity Hessian, no remembered active set.
-  void start(P& problem, const Vector<nx>& x0)
+  explicit SqpSolver(const SqpSettings& settings) : settings_(settings)
   {
     if constexpr (may_be_unconstrained) {
       lbfgs_.set_history(settings_.limited_memory_history);
     }
+  }
+
+  // Cold start: identity Hessian, no remembered active set.
+  void start(P& problem, const Vector<nx>& x0)
+  {
     reset_hessian();
     qp_.clear_warm_start();
     begin(problem, x0);

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstring>
 
 namespace {
 
@@ -162,6 +163,23 @@ TEST(SqpSolverLimitedMemory, MinimisesTheRosenbrockFunctions)
   ASSERT_EQ(g_extended.solve(e, pkc::test::hs::ExtendedRosenbrock10::start()), SolveStatus::converged);
   EXPECT_LT((g_extended.x() - pkc::test::hs::ExtendedRosenbrock10::solution()).lpNorm<Eigen::Infinity>(), 1e-6);
   EXPECT_LT(g_extended.objective(), 1e-12);
+}
+
+SqpSolver<pkc::test::hs::ExtendedRosenbrock10> g_extended_stepped{limited_memory(5)};
+
+TEST(SqpSolverLimitedMemory, SteppedSolveIsBitIdenticalToOneCall)
+{
+  pkc::test::hs::ExtendedRosenbrock10 e;
+  ASSERT_EQ(g_extended.solve(e, pkc::test::hs::ExtendedRosenbrock10::start()), SolveStatus::converged);
+  g_extended_stepped.start(e, pkc::test::hs::ExtendedRosenbrock10::start());
+  int slices = 0;
+  while (g_extended_stepped.step(e, 1) == SolveStatus::running) {
+    ++slices;
+  }
+  EXPECT_EQ(g_extended_stepped.status(), SolveStatus::converged);
+  EXPECT_GT(slices, 1);
+  EXPECT_EQ(std::memcmp(g_extended.x().data(), g_extended_stepped.x().data(), sizeof(double) * 10), 0);
+  EXPECT_EQ(g_extended.report().iterations, g_extended_stepped.report().iterations);
 }
 
 TEST(SqpSolverLimitedMemory, SolveMakesNoHeapAllocation)
