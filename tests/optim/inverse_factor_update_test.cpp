@@ -5,7 +5,7 @@
 #include "optim/linalg/dot.hpp"
 #include "optim/quasi_newton/damped_bfgs.hpp"
 #include "optim/quasi_newton/inverse_factor_update.hpp"
-#include "optim/splitmix64.hpp"
+#include "tests/optim/random_matrices.hpp"
 
 #include <gtest/gtest.h>
 
@@ -18,27 +18,9 @@ using namespace pkc::optim;
 
 constexpr int n = 9;  // odd, so the four-way blocked loops also run their tails
 
-Matrix<n, n> random_spd(std::uint64_t seed)
-{
-  pkc::SplitMix64 rng(seed);
-  Matrix<n, n> M;
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) {
-      M(i, j) = rng.uniform(-1.0, 1.0);
-    }
-  }
-  return M * M.transpose() + 0.5 * Matrix<n, n>::Identity();
-}
+Matrix<n, n> random_spd(std::uint64_t seed) { return pkc::test::random_spd<n>(seed); }
 
-Vector<n> random_vector(std::uint64_t seed, double a, double b)
-{
-  pkc::SplitMix64 rng(seed);
-  Vector<n> v;
-  for (int i = 0; i < n; ++i) {
-    v(i) = rng.uniform(a, b);
-  }
-  return v;
-}
+Vector<n> random_vector(std::uint64_t seed, double a, double b) { return pkc::test::random_vector<n>(seed, a, b); }
 
 Matrix<n, n> inverse_factor_of(const Matrix<n, n>& B)
 {

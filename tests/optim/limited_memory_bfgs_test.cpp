@@ -1,9 +1,9 @@
 // The limited-memory BFGS model (two-loop recursion) and the SQP's unconstrained path with it.
 
 #include "optim/quasi_newton/limited_memory_bfgs.hpp"
-#include "optim/splitmix64.hpp"
 #include "optim/sqp_solver.hpp"
 #include "tests/optim/hs_problems.hpp"
+#include "tests/optim/random_matrices.hpp"
 #include "tests/support/allocation_counter.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -19,28 +19,10 @@ using namespace pkc::optim;
 constexpr int n = 7;
 using Lbfgs = LimitedMemoryBfgs<n, 4>;
 
-Vector<n> random_vector(std::uint64_t seed)
-{
-  pkc::SplitMix64 rng(seed);
-  Vector<n> v;
-  for (int i = 0; i < n; ++i) {
-    v(i) = rng.uniform(-1.0, 1.0);
-  }
-  return v;
-}
+Vector<n> random_vector(std::uint64_t seed) { return pkc::test::random_vector<n>(seed, -1.0, 1.0); }
 
-// Curvature pairs of the quadratic with Hessian A (SPD): y = A s.
-Matrix<n, n> random_spd(std::uint64_t seed)
-{
-  pkc::SplitMix64 rng(seed);
-  Matrix<n, n> M;
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) {
-      M(i, j) = rng.uniform(-1.0, 1.0);
-    }
-  }
-  return M * M.transpose() + 0.5 * Matrix<n, n>::Identity();
-}
+// Curvature pairs of a quadratic with Hessian A (SPD): y = A s.
+Matrix<n, n> random_spd(std::uint64_t seed) { return pkc::test::random_spd<n>(seed); }
 
 Matrix<n, n> explicit_inverse(Lbfgs& model)
 {
