@@ -8,7 +8,8 @@ if(NLopt_FOUND)
   target_compile_definitions(pkc-sqp-bench PRIVATE PKC_HAVE_NLOPT=1)
 endif()
 
-# pkc-bench-quasi-newton: refactorising the BFGS model vs updating its inverse factor (n = 98).
+# pkc-bench-quasi-newton: refactorising the BFGS model vs updating its inverse factor (n = 98),
+# and a dense vs a limited-memory quasi-Newton step (n = 204).
 find_package(benchmark REQUIRED)
 add_executable(pkc-bench-quasi-newton quasi_newton_bench.cpp)
 target_link_libraries(pkc-bench-quasi-newton PRIVATE pkc_optim pkc_warnings benchmark::benchmark)

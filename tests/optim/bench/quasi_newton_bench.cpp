@@ -1,11 +1,15 @@
 // pkc-bench-quasi-newton: the per-iteration cost of handing the BFGS model to the dual
 // active-set QP at the Panda MPC size of B3 (98 variables): refactorising B (Cholesky and
 // triangular inverse, O(n^3), what the SQP did every iteration) against carrying the BFGS update
-// over to the inverse factor (O(n^2), what it does now). Google Benchmark prints the machine.
+// over to the inverse factor (O(n^2), what it does now); and, at the B1 size of an unconstrained
+// global horizon (204 variables), one quasi-Newton step of the dense model (update of B and Z,
+// direction -Z Z^T g) against the limited-memory one (one pair pushed, two-loop recursion with
+// 8 pairs). Google Benchmark prints the machine.
 
 #include "optim/linalg/cholesky.hpp"
 #include "optim/quasi_newton/damped_bfgs.hpp"
 #include "optim/quasi_newton/inverse_factor_update.hpp"
+#include "optim/quasi_newton/limited_memory_bfgs.hpp"
 #include "optim/splitmix64.hpp"
 
 #include <benchmark/benchmark.h>
@@ -16,8 +20,7 @@ namespace {
 
 using namespace pkc::optim;
 
-constexpr int n = 98;
-
+template <int n>
 struct Data {
   Matrix<n, n> B;
   Matrix<n, n> Z;
@@ -26,12 +29,15 @@ struct Data {
   Vector<n> y;
   Vector<n> Bs;
   InverseFactorWorkspace<n> ws;
+  Vector<n> g;
+  Vector<n> d;
 };
 
-std::unique_ptr<Data> make_data()
+template <int n>
+std::unique_ptr<Data<n>> make_data()
 {
-  auto d = std::make_unique<Data>();
-  pkc::SplitMix64 rng(98);
+  auto d = std::make_unique<Data<n>>();
+  pkc::SplitMix64 rng(n);
   Matrix<n, n> M;
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < n; ++i) {
@@ -46,12 +52,18 @@ std::unique_ptr<Data> make_data()
     d->s(i) = rng.uniform(-1.0, 1.0);
   }
   d->y = d->B * d->s;
+  for (int i = 0; i < n; ++i) {
+    d->g(i) = rng.uniform(-1.0, 1.0);
+  }
   return d;
 }
 
+constexpr int mpc_size = 98;
+constexpr int global_size = 204;
+
 void BM_RefactoriseInverseFactor(benchmark::State& state)
 {
-  auto d = make_data();
+  auto d = make_data<mpc_size>();
   for (auto _ : state) {
     d->L = d->B;
     benchmark::DoNotOptimize(pkc::linalg::cholesky_factor(d->L));
@@ -62,18 +74,44 @@ void BM_RefactoriseInverseFactor(benchmark::State& state)
 
 void BM_UpdateInverseFactor(benchmark::State& state)
 {
-  auto d = make_data();
+  auto d = make_data<mpc_size>();
   for (auto _ : state) {
     // The update with y = B s leaves B (nearly) unchanged, so every repetition sees the same data.
-    Vector<n> r = d->y;
+    Vector<mpc_size> r = d->y;
     benchmark::DoNotOptimize(damped_bfgs_update(d->B, d->s, r, d->Bs, true));
     benchmark::DoNotOptimize(inverse_factor_update(d->Z, d->s, r, d->Bs, d->ws));
     benchmark::ClobberMemory();
   }
 }
 
+void BM_DenseQuasiNewtonStep(benchmark::State& state)
+{
+  auto d = make_data<global_size>();
+  for (auto _ : state) {
+    Vector<global_size> r = d->y;
+    benchmark::DoNotOptimize(damped_bfgs_update(d->B, d->s, r, d->Bs, false));
+    benchmark::DoNotOptimize(inverse_factor_update(d->Z, d->s, r, d->Bs, d->ws));
+    d->ws.w.noalias() = d->Z.transpose() * d->g;
+    d->d.noalias() = -d->Z * d->ws.w;
+    benchmark::ClobberMemory();
+  }
+}
+
+void BM_LimitedMemoryStep(benchmark::State& state)
+{
+  auto d = make_data<global_size>();
+  auto model = std::make_unique<LimitedMemoryBfgs<global_size, 8>>();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(model->push(d->s, d->y));
+    model->apply_inverse(d->g, d->d);
+    benchmark::ClobberMemory();
+  }
+}
+
 BENCHMARK(BM_RefactoriseInverseFactor)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_UpdateInverseFactor)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_DenseQuasiNewtonStep)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_LimitedMemoryStep)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 
 }  // namespace
 
