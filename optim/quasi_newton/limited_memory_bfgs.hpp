@@ -1,7 +1,7 @@
 #pragma once
 // Limited-memory BFGS model of the inverse Hessian (Nocedal 1980, "Updating quasi-Newton
-// matrices with limited storage", Math. Comp. 35:773-782): the last `capacity` pairs
-// (s_i, y_i) and the two-loop recursion (Nocedal & Wright 2006, Algorithm 7.4) apply H to a
+// matrices with limited storage", Math. Comp. 35:773-782): the last m pairs (s_i, y_i) and
+// the two-loop recursion (Nocedal & Wright 2006, Algorithm 7.4) apply H to a
 // vector in O(m n) instead of the O(n^2) of a dense factor, with the scaling
 // H0 = (s^T y / y^T y) I of the newest pair (eq. 7.20). Storage is a ring of `capacity` pairs
 // of which the newest m = history() are used.
