@@ -36,25 +36,38 @@ template <typename Derived>
   return true;
 }
 
-// Solves (L L^T) X = B in place of B, with L from cholesky_factor.
+// Solves (L L^T) X = B in place of B, with L from cholesky_factor. The right-hand sides advance
+// together, row by row: each substitution step is then independent across the columns, where
+// one column at a time is a single chain of dependent divisions (the pseudo-inverse and its
+// derivatives solve with 6 x 7 right-hand sides several times per node). Per entry the
+// operations and their order are those of a column-by-column solve.
 template <typename DerivedL, typename DerivedB>
 void cholesky_solve_in_place(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedB>& B)
 {
   const Eigen::Index n = L.rows();
-  for (Eigen::Index c = 0; c < B.cols(); ++c) {
-    for (Eigen::Index i = 0; i < n; ++i) {
-      double s = B(i, c);
-      for (Eigen::Index k = 0; k < i; ++k) {
-        s -= L(i, k) * B(k, c);
+  const Eigen::Index m = B.cols();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index k = 0; k < i; ++k) {
+      const double l = L(i, k);
+      for (Eigen::Index c = 0; c < m; ++c) {
+        B(i, c) -= l * B(k, c);
       }
-      B(i, c) = s / L(i, i);
     }
-    for (Eigen::Index i = n - 1; i >= 0; --i) {
-      double s = B(i, c);
-      for (Eigen::Index k = i + 1; k < n; ++k) {
-        s -= L(k, i) * B(k, c);
+    const double d = L(i, i);
+    for (Eigen::Index c = 0; c < m; ++c) {
+      B(i, c) /= d;
+    }
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    for (Eigen::Index k = i + 1; k < n; ++k) {
+      const double l = L(k, i);
+      for (Eigen::Index c = 0; c < m; ++c) {
+        B(i, c) -= l * B(k, c);
       }
-      B(i, c) = s / L(i, i);
+    }
+    const double d = L(i, i);
+    for (Eigen::Index c = 0; c < m; ++c) {
+      B(i, c) /= d;
     }
   }
 }
