@@ -28,6 +28,16 @@ struct NullspacePlan {
   {
     return node_count > 0 && t_ns >= start_ns && t_ns <= end_ns();
   }
+  // Every control in use is finite (a plan with NaN or Inf must never reach the servo).
+  [[nodiscard]] bool controls_finite() const
+  {
+    for (int k = 0; k < node_count; ++k) {
+      if (!u[static_cast<std::size_t>(k)].allFinite()) {
+        return false;
+      }
+    }
+    return true;
+  }
 };
 
 // Seed eq. (11a): u(t) = u_k + (u_{k+1} - u_k) (t - t_k) / (t_{k+1} - t_k). Held constant outside

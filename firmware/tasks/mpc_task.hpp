@@ -122,10 +122,16 @@ public:
 private:
   enum class Phase : std::uint8_t { idle, predicting, planning };
 
+  // Whether the servo follows the last published plan at t (else it applies its ASC fallback).
+  [[nodiscard]] bool on_plan(std::int64_t t_ns) const
+  {
+    return servo_mode_ == ServoMode::plan && last_.sequence == servo_sequence_ && last_.covers(t_ns);
+  }
+
   // The servo's control at t as the servo itself will choose it (ServoTask::track).
   Vec applied_control(std::int64_t t_ns, const ChainEvaluation<N, M>& eval) const
   {
-    if (servo_mode_ == ServoMode::plan && last_.sequence == servo_sequence_ && last_.covers(t_ns)) {
+    if (on_plan(t_ns)) {
       return interpolate(last_, t_ns);  // seed eq. (11a)
     }
     return servo_.fallback.control(*model_, eval);
@@ -133,8 +139,7 @@ private:
 
   [[nodiscard]] Derivatives derivatives_at(std::int64_t t_ns) const
   {
-    const bool on_plan = servo_mode_ == ServoMode::plan && last_.sequence == servo_sequence_ && last_.covers(t_ns);
-    if (servo_.command.level == IkLevel::acceleration || (!on_plan && servo_.fallback.needs() == Derivatives::first_order)) {
+    if (servo_.command.level == IkLevel::acceleration || (!on_plan(t_ns) && servo_.fallback.needs() == Derivatives::first_order)) {
       return Derivatives::first_order;
     }
     return Derivatives::none;
@@ -188,15 +193,8 @@ private:
 
   [[nodiscard]] bool valid(const Plan& plan) const
   {
-    if (plan.node_count <= 0 || plan.node_count > K || plan.start_ns != deadline_ns_ || plan.node_spacing_ns <= 0) {
-      return false;
-    }
-    for (int k = 0; k < plan.node_count; ++k) {
-      if (!plan.u[static_cast<std::size_t>(k)].allFinite()) {
-        return false;
-      }
-    }
-    return true;
+    return plan.node_count > 0 && plan.node_count <= K && plan.start_ns == deadline_ns_ && plan.node_spacing_ns > 0 &&
+           plan.controls_finite();
   }
 
   // The frame starting at t_ns gets no new plan: the previous one carries on while it covers.

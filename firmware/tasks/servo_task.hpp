@@ -160,11 +160,9 @@ private:
       return;
     }
     const Plan& incoming = plans_->front();
-    for (int k = 0; k < incoming.node_count; ++k) {
-      if (!incoming.u[static_cast<std::size_t>(k)].allFinite()) {
-        reason = reason == StopReason::none ? StopReason::non_finite : reason;
-        return;
-      }
+    if (!incoming.controls_finite()) {
+      reason = reason == StopReason::none ? StopReason::non_finite : reason;
+      return;
     }
     plans_slots_[1 - active_slot_] = incoming;
     has_pending_ = true;
