@@ -3,6 +3,8 @@
 
 #include "control/pkc/nullspace_plan.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cstring>
 #include <vector>
 
@@ -26,6 +28,25 @@ bool bit_identical(const NullspacePlan<N, K>& a, const NullspacePlan<N, K>& b)
     }
   }
   return true;
+}
+
+// Two recorded runs (a `targets` stream and the published `plans`) equal bit for bit; names the
+// first plan that differs.
+template <typename Run>
+::testing::AssertionResult runs_bit_identical(const Run& a, const Run& b)
+{
+  if (a.plans.size() != b.plans.size()) {
+    return ::testing::AssertionFailure() << a.plans.size() << " vs " << b.plans.size() << " plans";
+  }
+  for (std::size_t i = 0; i < a.plans.size(); ++i) {
+    if (!bit_identical(a.plans[i], b.plans[i])) {
+      return ::testing::AssertionFailure() << "plan " << i << " differs";
+    }
+  }
+  if (!bit_identical(a.targets, b.targets)) {
+    return ::testing::AssertionFailure() << "joint target streams differ";
+  }
+  return ::testing::AssertionSuccess();
 }
 
 }  // namespace pkc::test

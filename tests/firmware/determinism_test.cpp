@@ -63,14 +63,8 @@ TEST(Determinism, SingleSliceAndMultiSliceMpcSchedulingPublishTheSamePlans)
   const RunRecord b = run(multi, 3'000);
   const RunRecord c = run(uneven, 3'000);
   ASSERT_EQ(a.plans.size(), 30U);
-  ASSERT_EQ(b.plans.size(), a.plans.size());
-  ASSERT_EQ(c.plans.size(), a.plans.size());
-  for (std::size_t i = 0; i < a.plans.size(); ++i) {
-    EXPECT_TRUE(bit_identical(a.plans[i], b.plans[i])) << "plan " << i;
-    EXPECT_TRUE(bit_identical(a.plans[i], c.plans[i])) << "plan " << i;
-  }
-  EXPECT_TRUE(bit_identical(a.targets, b.targets));
-  EXPECT_TRUE(bit_identical(a.targets, c.targets));
+  EXPECT_TRUE(test::runs_bit_identical(a, b));
+  EXPECT_TRUE(test::runs_bit_identical(a, c));
 }
 
 // The prediction steps the command exactly as the servo will, so the predicted initial state

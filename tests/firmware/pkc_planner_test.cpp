@@ -97,7 +97,6 @@ PkcRun run(const PkcRigOptions& options, int frames)
   return r;
 }
 
-using pkc::test::bit_identical;
 
 static_assert(NullspacePlanner<panda::PkcPlanner, 7, panda::kPkcNodes>);
 
@@ -182,12 +181,8 @@ TEST(PkcPlanner, TwoRunsGiveBitIdenticalTargetsAndPlans)
   const PkcRun a = run(PkcRigOptions{}, 6'000);
   const PkcRun b = run(PkcRigOptions{}, 6'000);
   ASSERT_EQ(a.targets.size(), 6'000U * 14U);
-  EXPECT_TRUE(bit_identical(a.targets, b.targets));
   ASSERT_EQ(a.plans.size(), 60U);
-  ASSERT_EQ(b.plans.size(), a.plans.size());
-  for (std::size_t i = 0; i < a.plans.size(); ++i) {
-    EXPECT_TRUE(bit_identical(a.plans[i], b.plans[i])) << "plan " << i;
-  }
+  EXPECT_TRUE(test::runs_bit_identical(a, b));
 }
 
 TEST(PkcPlanner, SingleSliceAndMultiSliceBudgetsPublishTheSamePlans)
@@ -202,14 +197,8 @@ TEST(PkcPlanner, SingleSliceAndMultiSliceBudgetsPublishTheSamePlans)
   const PkcRun b = run(multi, 3'000);
   const PkcRun c = run(uneven, 3'000);
   ASSERT_EQ(a.plans.size(), 30U);
-  ASSERT_EQ(b.plans.size(), a.plans.size());
-  ASSERT_EQ(c.plans.size(), a.plans.size());
-  for (std::size_t i = 0; i < a.plans.size(); ++i) {
-    EXPECT_TRUE(bit_identical(a.plans[i], b.plans[i])) << "plan " << i;
-    EXPECT_TRUE(bit_identical(a.plans[i], c.plans[i])) << "plan " << i;
-  }
-  EXPECT_TRUE(bit_identical(a.targets, b.targets));
-  EXPECT_TRUE(bit_identical(a.targets, c.targets));
+  EXPECT_TRUE(test::runs_bit_identical(a, b));
+  EXPECT_TRUE(test::runs_bit_identical(a, c));
 }
 
 TEST(PkcPlanner, WholeRunAllocatesNothingAfterInit)
