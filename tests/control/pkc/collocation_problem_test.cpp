@@ -11,6 +11,7 @@
 #include "tests/support/allocation_counter.hpp"
 #include "tests/control/pkc/test_horizon.hpp"
 #include "tests/support/gradient_check.hpp"
+#include "tests/control/random_configuration.hpp"
 
 #include <gtest/gtest.h>
 
@@ -39,10 +40,7 @@ template <typename Problem>
 typename Problem::X random_point(Problem& p, std::uint64_t seed)
 {
   SplitMix64 rng(seed);
-  typename Problem::Controls u;
-  for (int i = 0; i < Problem::num_controls; ++i) {
-    u(i) = rng.uniform(-0.5, 0.5);
-  }
+  typename Problem::Controls u = test::random_vector<Problem::num_controls>(rng, 0.5);
   typename Problem::X x;
   EXPECT_TRUE(p.initial_guess_from(u, x));
   for (int i = Problem::num_controls; i < Problem::num_variables; ++i) {
@@ -188,10 +186,7 @@ TEST(CollocationProblem, DefectsOfTheEulerInitialisationAreHalfTheVelocityChange
   auto p = std::make_unique<P>(planar, kPlanarCost, PkcSettings{});
   set_up_horizon(*p, planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 9);
   SplitMix64 rng(7);
-  P::Controls u;
-  for (int i = 0; i < P::num_controls; ++i) {
-    u(i) = rng.uniform(-0.5, 0.5);
-  }
+  P::Controls u = test::random_vector<P::num_controls>(rng, 0.5);
   P::X x;
   ASSERT_TRUE(p->initial_guess_from(u, x));
   double f = 0.0;
@@ -218,10 +213,7 @@ TEST(CollocationProblem, CostAtTheShootingRolloutIsTheShootingCost)
   set_up_horizon(*col, planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 8);
   set_up_horizon(*sho, planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 8);
   SplitMix64 rng(8);
-  S::X u;
-  for (int i = 0; i < S::num_variables; ++i) {
-    u(i) = rng.uniform(-0.5, 0.5);
-  }
+  S::X u = test::random_vector<S::num_variables>(rng, 0.5);
   C::X x;
   ASSERT_TRUE(col->initial_guess_from(u, x));
   double f_col = 0.0;

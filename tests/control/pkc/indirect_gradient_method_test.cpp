@@ -15,6 +15,7 @@
 #include "optim/sqp_solver.hpp"
 #include "tests/support/allocation_counter.hpp"
 #include "tests/support/gradient_check.hpp"
+#include "tests/control/random_configuration.hpp"
 
 #include <gtest/gtest.h>
 
@@ -41,10 +42,7 @@ void check_gradient(Method& method, std::uint64_t seed)
   using U = typename Method::U;
   constexpr int n = Method::num_variables;
   SplitMix64 rng(seed);
-  U u;
-  for (int i = 0; i < n; ++i) {
-    u(i) = rng.uniform(-0.5, 0.5);
-  }
+  U u = test::random_vector<n>(rng, 0.5);
   double L = 0.0;
   U grad;
   ASSERT_TRUE(method.gradient_at(u, L, grad));
@@ -104,10 +102,7 @@ TEST(IndirectGradientMethod, AccelerationLevelGradientEqualsTheShootingSensitivi
   test::set_up_horizon(m->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, K);
   test::set_up_horizon(s->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, K);
   SplitMix64 rng(23);
-  Method::U u;
-  for (int i = 0; i < Method::num_variables; ++i) {
-    u(i) = rng.uniform(-0.5, 0.5);
-  }
+  Method::U u = test::random_vector<Method::num_variables>(rng, 0.5);
   double L = 0.0;
   Method::U g_costate;
   ASSERT_TRUE(m->gradient_at(u, L, g_costate));
@@ -134,10 +129,7 @@ TEST(IndirectGradientMethod, CostateGradientEqualsTheShootingAdjoint)
   test::set_up_horizon(s->horizon(), planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, K);
   s->set_objective_gradient(ObjectiveGradient::adjoint);
   SplitMix64 rng(23);
-  Method::U u;
-  for (int i = 0; i < Method::num_variables; ++i) {
-    u(i) = rng.uniform(-0.5, 0.5);
-  }
+  Method::U u = test::random_vector<Method::num_variables>(rng, 0.5);
   double L = 0.0;
   double f = 0.0;
   Method::U grad;

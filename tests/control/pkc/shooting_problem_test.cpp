@@ -7,6 +7,7 @@
 #include "control/pkc/weighted_objective.hpp"
 #include "tests/control/pkc/test_horizon.hpp"
 #include "tests/support/gradient_check.hpp"
+#include "tests/control/random_configuration.hpp"
 #include "optim/splitmix64.hpp"
 
 #include <gtest/gtest.h>
@@ -32,10 +33,7 @@ void check_derivatives(Problem& p, std::uint64_t seed)
   constexpr int nx = Problem::num_variables;
   constexpr int ni = Problem::num_inequality;
   SplitMix64 rng(seed);
-  X x;
-  for (int i = 0; i < nx; ++i) {
-    x(i) = rng.uniform(-0.5, 0.5);
-  }
+  X x = test::random_vector<nx>(rng, 0.5);
   double f = 0.0;
   optim::Vector<0> c;
   optim::Matrix<0, nx> dc;
