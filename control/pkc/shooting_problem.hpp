@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -175,12 +176,13 @@ private:
   // Seed eqs. (14) and (17) for one control u_j: S_q[k] = dq_k/du_j, S_qd[k] = dqd_k/du_j (the
   // joint velocity on velocity level), S_qdd[k] = dqdd_k/du_j (acceleration level). They are zero
   // up to node j (q_j does not depend on u_j); from there the recursion overwrites them up to the
-  // last active node, beyond which no row reads them.
+  // last active node. Readers look back at most two nodes before j (the central-difference
+  // acceleration at node j - 1 reads S_qd[j - 2]), so only that window is cleared.
   void propagate_sensitivities(int j)
   {
     const double h = horizon_.h;
     const int n_nodes = horizon_.node_count;
-    for (int k = 0; k <= j && k < K; ++k) {
+    for (int k = j >= 2 ? j - 2 : 0; k <= j && k < K; ++k) {
       Sq_[at(k)].setZero();
       Sqd_[at(k)].setZero();
       if constexpr (!velocity_level) {
@@ -320,10 +322,14 @@ private:
     dg.template block<N, N>(row, col) = S;
     dg.template block<N, N>(row + N, col) = -S;
   }
+  // The limit pairs of `count` consecutive nodes that do not depend on the control in `col`: one
+  // contiguous run per column of the column-major Jacobian.
   template <typename D>
-  static void zero_pair(D& dg, int row, int col)
+  static void zero_pairs(D& dg, int row, int col, int count)
   {
-    dg.template block<2 * N, N>(row, col).setZero();
+    if (count > 0) {
+      dg.template middleCols<N>(col).middleRows(row, 2 * N * count).setZero();
+    }
   }
 
   [[nodiscard]] Mat acceleration_sensitivity(int k) const
@@ -332,50 +338,39 @@ private:
       return Sqdd_[at(k)];
     }
     const int last = horizon_.node_count - 1;
-    const double h = horizon_.h;
+    const double inv_h = 1.0 / horizon_.h;
     if (k == 0) {
-      return (Sqd_[1] - Sqd_[0]) / h;
+      return (Sqd_[1] - Sqd_[0]) * inv_h;
     }
     if (k == last) {
-      return (Sqd_[at(k)] - Sqd_[at(k - 1)]) / h;
+      return (Sqd_[at(k)] - Sqd_[at(k - 1)]) * inv_h;
     }
-    return (Sqd_[at(k + 1)] - Sqd_[at(k - 1)]) / (2.0 * h);
+    return (Sqd_[at(k + 1)] - Sqd_[at(k - 1)]) * (0.5 * inv_h);
   }
 
-  // Block column of u_j, every row written (zeros included): the sensitivities of the sweep for
-  // u_j where the row depends on it, zero elsewhere.
+  // Block column of u_j, every row written: per limit kind, a run of zeros for the nodes before
+  // the first that depends on u_j, the sensitivities of the sweep up to the last active node,
+  // and zeros for the inactive nodes beyond.
   void fill_limit_jacobian(int j, optim::Matrix<num_inequality, num_variables>& dg) const
   {
     if constexpr (num_inequality > 0) {
       const int col = (j - first_free) * N;
       const int n_nodes = horizon_.node_count;
       int row = 0;
-      // Rows before node j (j - 1 for the central-difference accelerations) and beyond the
-      // active nodes do not depend on u_j.
-      for (int n = 0; n < position_nodes; ++n, row += 2 * N) {
-        const int k = 1 + n;
-        if (k > j && k < n_nodes) {
-          jacobian_pair(dg, row, col, Sq_[at(k)]);
-        } else {
-          zero_pair(dg, row, col);
+      // Nodes first..first + count - 1 of one kind; rows from node `dependent` on depend on u_j.
+      const auto kind = [&](int first, int count, int dependent, const auto& sensitivity) {
+        const int last = std::min(first + count, n_nodes);  // one past the last active node
+        const int begin = std::clamp(dependent, first, std::max(first, last));
+        zero_pairs(dg, row, col, begin - first);
+        for (int k = begin; k < last; ++k) {
+          jacobian_pair(dg, row + 2 * N * (k - first), col, sensitivity(k));
         }
-      }
-      for (int n = 0; n < velocity_nodes; ++n, row += 2 * N) {
-        const int k = velocity_first_node + n;
-        if (k >= j && k < n_nodes) {
-          jacobian_pair(dg, row, col, Sqd_[at(k)]);
-        } else {
-          zero_pair(dg, row, col);
-        }
-      }
-      for (int n = 0; n < acceleration_nodes; ++n, row += 2 * N) {
-        const int k = acceleration_first_node + n;
-        if (k + 1 >= j && k < n_nodes) {
-          jacobian_pair(dg, row, col, acceleration_sensitivity(k));
-        } else {
-          zero_pair(dg, row, col);
-        }
-      }
+        zero_pairs(dg, row + 2 * N * (std::max(begin, last) - first), col, first + count - std::max(begin, last));
+        row += 2 * N * count;
+      };
+      kind(1, position_nodes, j + 1, [&](int k) -> const Mat& { return Sq_[at(k)]; });
+      kind(velocity_first_node, velocity_nodes, j, [&](int k) -> const Mat& { return Sqd_[at(k)]; });
+      kind(acceleration_first_node, acceleration_nodes, j - 1, [&](int k) { return acceleration_sensitivity(k); });
     }
   }
 
