@@ -21,6 +21,7 @@
 // evaluate_gradients is only called right after evaluate_functions at the same x; false from
 // either means the point could not be evaluated.
 
+#include "optim/linalg/all_finite.hpp"
 #include "optim/linalg/cholesky.hpp"
 #include "optim/qp/dual_active_set_qp.hpp"
 #include "optim/quasi_newton/damped_bfgs.hpp"
@@ -167,12 +168,11 @@ private:
     return all_finite(grad_f_) && all_finite(dc_) && all_finite(dg_);
   }
 
-  // x * 0 is 0 for finite x and NaN otherwise; Eigen's vectorised sum sees every entry without
-  // the branch per entry of allFinite(), which shows on a 392 x 98 constraint Jacobian.
-  template <typename Derived>
-  static bool all_finite(const Eigen::MatrixBase<Derived>& m)
+  // Without the branch per entry of allFinite(), which shows on a 392 x 98 constraint Jacobian.
+  template <int rows, int cols>
+  static bool all_finite(const Matrix<rows, cols>& m)
   {
-    return (m.array() * 0.0).sum() == 0.0;
+    return linalg::all_finite(m.data(), rows * cols);
   }
 
   double infeasibility(const Vector<ne>& c, const Vector<ni>& g) const

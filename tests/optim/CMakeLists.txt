@@ -4,7 +4,8 @@ pkc_add_test(pkc_optim_hs_tests
   LIBS pkc_optim
   LABELS optim)
 pkc_add_test(pkc_optim_tests
-  SOURCES dual_active_set_qp_test.cpp damped_bfgs_test.cpp inverse_factor_update_test.cpp limited_memory_bfgs_test.cpp
+  SOURCES all_finite_test.cpp dual_active_set_qp_test.cpp damped_bfgs_test.cpp inverse_factor_update_test.cpp
+    limited_memory_bfgs_test.cpp
     sqp_solver_test.cpp
   LIBS pkc_optim
   LABELS optim)

@@ -139,6 +139,7 @@ TEST(SqpSolver, ReportsInconsistentConstraintsAsInfeasible)
 struct FaultyHs071 : test::hs::Hs071 {
   bool nan_objective = false;
   bool fail_gradients = false;
+  bool infinite_jacobian = false;
   bool evaluate_functions(const Vector<4>& x, double& f, Vector<1>& c, Vector<1>& g)
   {
     test::hs::Hs071::evaluate_functions(x, f, c, g);
@@ -149,7 +150,11 @@ struct FaultyHs071 : test::hs::Hs071 {
   }
   bool evaluate_gradients(const Vector<4>& x, Vector<4>& gf, Matrix<1, 4>& dc, Matrix<1, 4>& dg)
   {
-    return !fail_gradients && test::hs::Hs071::evaluate_gradients(x, gf, dc, dg);
+    const bool ok = !fail_gradients && test::hs::Hs071::evaluate_gradients(x, gf, dc, dg);
+    if (infinite_jacobian) {
+      dg(0, 2) = std::numeric_limits<double>::infinity();
+    }
+    return ok;
   }
 };
 
@@ -165,6 +170,14 @@ TEST(SqpSolver, ReportsNonFiniteWhenGradientsCannotBeEvaluated)
 {
   FaultyHs071 problem;
   problem.fail_gradients = true;
+  SqpSolver<FaultyHs071> solver{SqpSettings{}};
+  EXPECT_EQ(solver.solve(problem, test::hs::Hs071::start()), SolveStatus::non_finite);
+}
+
+TEST(SqpSolver, ReportsNonFiniteWhenAConstraintJacobianEntryIsInfinite)
+{
+  FaultyHs071 problem;
+  problem.infinite_jacobian = true;
   SqpSolver<FaultyHs071> solver{SqpSettings{}};
   EXPECT_EQ(solver.solve(problem, test::hs::Hs071::start()), SolveStatus::non_finite);
 }
