@@ -30,8 +30,6 @@ struct Outcome {
   double seconds = 0.0;
   double objective = 0.0;
   int iterations = 0;
-  long evaluations = 0;
-  bool feasible = false;
   std::vector<Eigen::Vector4d> u;
 };
 
@@ -74,37 +72,41 @@ std::vector<Eigen::Vector4d> asc_guess(const ObstacleScenario& sc, const Obstacl
   return u;
 }
 
+// One solve from x0, timed `repeat` times from scratch; seconds is the median (the solves are
+// deterministic, so every repetition returns the same iterate).
 template <typename Problem, typename Wrapped>
-Outcome solve(Problem& problem, Wrapped& solved_problem, const typename Problem::X& x0, int iterations,
-              long* evaluations)
+Outcome solve(Problem& problem, Wrapped& solved_problem, const typename Problem::X& x0, int iterations, int repeat)
 {
-  auto solver = std::make_unique<optim::SqpSolver<Wrapped>>(settings(iterations));
-  const auto t0 = std::chrono::steady_clock::now();
-  solver->solve(solved_problem, x0);
+  std::vector<double> seconds;
   Outcome o;
-  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  o.objective = solver->objective();
-  o.iterations = solver->report().iterations;
-  o.evaluations = evaluations != nullptr ? *evaluations : solver->report().function_evaluations;
-  o.feasible = solver->report().feasibility <= 1e-6;
-  for (int k = 0; k < kNodes; ++k) {
-    o.u.push_back(problem.control(solver->x(), k));
+  for (int r = 0; r < repeat; ++r) {
+    auto solver = std::make_unique<optim::SqpSolver<Wrapped>>(settings(iterations));
+    const auto t0 = std::chrono::steady_clock::now();
+    solver->solve(solved_problem, x0);
+    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    o.objective = solver->objective();
+    o.iterations = solver->report().iterations;
+    o.u.clear();
+    for (int k = 0; k < kNodes; ++k) {
+      o.u.push_back(problem.control(solver->x(), k));
+    }
   }
+  o.seconds = summarize(seconds).median;
   return o;
 }
 
 template <typename Problem>
-std::pair<Outcome, Outcome> analytic_and_fd(const ObstacleScenario& sc, const typename Problem::X& x0, int iterations)
+std::pair<Outcome, Outcome> analytic_and_fd(const ObstacleScenario& sc, const typename Problem::X& x0, int iterations,
+                                            int repeat)
 {
   const ObstacleObjective objective = sc.objective(1.0);
   auto analytic = std::make_unique<Problem>(planar, objective, PkcSettings{});
   set_up(*analytic, sc);
-  const Outcome a = solve(*analytic, *analytic, x0, iterations, nullptr);
+  const Outcome a = solve(*analytic, *analytic, x0, iterations, repeat);
   auto inner = std::make_unique<Problem>(planar, objective, PkcSettings{});
   set_up(*inner, sc);
   auto fd = std::make_unique<optim::ForwardDifferenceProblem<Problem>>(*inner);
-  Outcome f = solve(*inner, *fd, x0, iterations, nullptr);
-  f.evaluations = fd->evaluations();
+  const Outcome f = solve(*inner, *fd, x0, iterations, repeat);
   return {a, f};
 }
 
@@ -209,12 +211,12 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
     const std::string budget = iterations == 5 ? "5 iterations" : "to convergence";
     if (options.wants("shooting")) {
       progress("B2 shooting, " + budget);
-      auto [a, f] = analytic_and_fd<Shooting>(sc, xs, iterations);
+      auto [a, f] = analytic_and_fd<Shooting>(sc, xs, iterations, options.repeat);
       rows.push_back({"shooting", budget, a, f});
     }
     if (options.wants("collocation")) {
       progress("B2 collocation, " + budget);
-      auto [a, f] = analytic_and_fd<Collocation>(sc, *xc, iterations);
+      auto [a, f] = analytic_and_fd<Collocation>(sc, *xc, iterations, options.repeat);
       rows.push_back({"collocation", budget, a, f});
     }
   }
@@ -226,7 +228,8 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
   md << "### B2 — planar4-obstacle, analytic vs forward-difference gradients (seed Table I)\n\n"
         "Global mode, 39 nodes, l = 20 l_CA + l_u, position, velocity and acceleration limits, in-house SQP, "
         "ASC initial guess. Seed (MATLAB): shooting 10.96 s vs 691.01 s (63x), collocation 20.57 s vs 1366.20 s "
-        "(66x), 5 iterations.\n\n";
+        "(66x), 5 iterations. Solve times are medians of "
+     << options.repeat << " solves from scratch.\n\n";
   MarkdownTable t({"method", "budget", "analytic [s]", "forward diff. [s]", "ratio", "iterations (a / fd)",
                    "objective (a / fd)", "executed min distance [m] (a)"});
   for (const auto& r : rows) {

@@ -25,7 +25,7 @@ Runs the PKC benchmarks of shared/spec/benchmarks.md and prints seed-style markd
   --bench LIST     benchmarks to run, comma separated: B1,B2,B3,B4 (default: all)
   --methods LIST   restrict methods: shooting,collocation,indirect,slsqp (default: all)
   --seeds A-B      B1 trajectory indices (0..49), e.g. 0-49, 0-9 or 3,7 (default: 0-49)
-  --repeat N       repetitions of timed closed-loop runs (B3, default 3)
+  --repeat N       repetitions of timed runs: B2 solves, B3 closed loops (default 3)
   --quick          a smaller run for smoke testing (B1 seeds 0-4, repeat 1)
   --out DIR        output folder for CSV, SVG and summary.md (default: bench-results)
   --help           this text
