@@ -9,6 +9,7 @@
 // same x (as SqpSolver guarantees), so a gradient costs n evaluations; otherwise n + 1. After
 // evaluate_gradients the wrapped problem's internal state is that of its last perturbed point.
 
+#include "optim/inequality_bounds.hpp"
 #include "optim/types.hpp"
 
 #include <algorithm>
@@ -35,6 +36,11 @@ public:
   [[nodiscard]] long evaluations() const { return evaluations_; }
 
   void bounds(Vector<nx>& lower, Vector<nx>& upper) const { problem_.bounds(lower, upper); }
+  void inequality_bounds(Vector<ni>& lower, Vector<ni>& upper) const
+    requires HasInequalityBounds<P>
+  {
+    problem_.inequality_bounds(lower, upper);
+  }
 
   bool evaluate_functions(const Vector<nx>& x, double& f, Vector<ne>& c, Vector<ni>& g)
   {

@@ -1,5 +1,6 @@
 #pragma once
-// Fixed-size SQP for   min f(x)  s.t.  c(x) = 0,  g(x) <= 0 (seed eq. 4c),  lower <= x <= upper.
+// Fixed-size SQP for   min f(x)  s.t.  c(x) = 0,  g(x) <= 0 (seed eq. 4c),  lower <= x <= upper,
+// or with two-sided rows g_lower <= g(x) <= g_upper (inequality_bounds.hpp).
 //
 // Each iteration solves the QP of the damped-BFGS model (DualActiveSetQp, warm-started from
 // the previous active set, relaxed when the linearisation is inconsistent) and globalises with
@@ -15,12 +16,14 @@
 // A problem type P provides
 //   static constexpr int num_variables, num_equality, num_inequality;
 //   void bounds(Vector<nx>& lower, Vector<nx>& upper) const;   (+-infinity allowed)
+//   void inequality_bounds(Vector<ni>& lower, Vector<ni>& upper) const;   (optional, see there)
 //   bool evaluate_functions(const Vector<nx>& x, double& f, Vector<ne>& c, Vector<ni>& g);
 //   bool evaluate_gradients(const Vector<nx>& x, Vector<nx>& grad_f, Matrix<ne, nx>& dc,
 //                           Matrix<ni, nx>& dg);
 // evaluate_gradients is only called right after evaluate_functions at the same x; false from
 // either means the point could not be evaluated.
 
+#include "optim/inequality_bounds.hpp"
 #include "optim/linalg/all_finite.hpp"
 #include "optim/linalg/cholesky.hpp"
 #include "optim/qp/dual_active_set_qp.hpp"
@@ -104,8 +107,9 @@ private:
   static constexpr double inverse_factor_drift = 1e-8;
   // Only a problem without constraint rows can be unconstrained; only it stores L-BFGS pairs.
   static constexpr bool may_be_unconstrained = ne == 0 && ni == 0;
+  static constexpr bool two_sided = HasInequalityBounds<P>;
   static constexpr int limited_memory_capacity = SqpSettings::max_limited_memory_history;
-  struct NoLimitedMemory {};
+  struct Unused {};  // storage this problem type does not need
   enum class Evaluation { ok, failed, budget };
 
   void begin(P& problem, const Vector<nx>& x0)
@@ -119,6 +123,7 @@ private:
     mu_.setZero();
     z_.setZero();
     problem.bounds(lower_, upper_);
+    inequality_bounds_of(problem, g_lower_, g_upper_);
     unconstrained_ = ne == 0 && ni == 0;
     for (int j = 0; j < nx; ++j) {
       unconstrained_ = unconstrained_ && lower_(j) == -inf && upper_(j) == inf;
@@ -175,6 +180,13 @@ private:
     return linalg::all_finite(m.data(), rows * cols);
   }
 
+  // By how much g_i violates its row: g - upper above, lower - g below (0 inside; with the
+  // default bounds (-inf, 0] exactly max(g_i, 0)).
+  double row_violation(const Vector<ni>& g, int i) const
+  {
+    return std::max(std::max(g(i) - g_upper_(i), g_lower_(i) - g(i)), 0.0);
+  }
+
   double infeasibility(const Vector<ne>& c, const Vector<ni>& g) const
   {
     double v = 0.0;
@@ -182,7 +194,7 @@ private:
       v = std::max(v, std::abs(c(i)));
     }
     for (int i = 0; i < ni; ++i) {
-      v = std::max(v, g(i));
+      v = std::max(v, row_violation(g, i));
     }
     return v;
   }
@@ -230,7 +242,8 @@ private:
     }
   }
 
-  // A d for the constraint Jacobians, into the QP constant buffers: out = values - A d.
+  // A d for the constraint Jacobians, into the QP constant buffers: out = values - A d, then
+  // offset by the row bounds.
   void subtract_jacobian_step(const Vector<ne>& c_values, const Vector<ni>& g_values)
   {
     qp_ce_ = c_values;
@@ -245,6 +258,25 @@ private:
       for (int i = 0; i < ni; ++i) {
         qp_ci_(i) -= gk[i] * dk;
       }
+    }
+    offset_by_row_bounds(qp_ci_);
+  }
+
+  // QP row offsets from values v of g: upper sides v - g_upper into v, lower sides v - g_lower.
+  void offset_by_row_bounds(Vector<ni>& v)
+  {
+    if constexpr (two_sided) {
+      qp_cl_ = v - g_lower_;
+      v -= g_upper_;
+    }
+  }
+
+  QpProblem<nx, ne, ni> qp_problem(const Vector<ne>& ce, const Vector<ni>& ci) const
+  {
+    if constexpr (two_sided) {
+      return {grad_f_, dc_, ce, dg_, ci, qp_lower_, qp_upper_, &qp_cl_};
+    } else {
+      return {grad_f_, dc_, ce, dg_, ci, qp_lower_, qp_upper_};
     }
   }
 
@@ -294,7 +326,13 @@ private:
       qp_lower_(j) = lower_(j) - x_(j);
       qp_upper_(j) = upper_(j) - x_(j);
     }
-    const QpProblem<nx, ne, ni> qp{grad_f_, dc_, c_, dg_, g_, qp_lower_, qp_upper_};
+    const Vector<ni>* ci = &g_;
+    if constexpr (two_sided) {
+      qp_ci_ = g_;
+      offset_by_row_bounds(qp_ci_);
+      ci = &qp_ci_;
+    }
+    const QpProblem<nx, ne, ni> qp = qp_problem(c_, *ci);
     QpStatus qs = qp_.solve(qp, qp_options(false));
     report_.qp_iterations += qp_.iterations();
     delta_ = 0.0;
@@ -374,7 +412,10 @@ private:
     const double feasibility = infeasibility(c_, g_);
     double complementarity = 0.0;
     for (int i = 0; i < ni; ++i) {
-      complementarity = std::max(complementarity, std::abs(mu_(i) * g_(i)));
+      if (mu_(i) != 0.0) {
+        const double gap = mu_(i) > 0.0 ? g_(i) - g_upper_(i) : g_lower_(i) - g_(i);
+        complementarity = std::max(complementarity, std::abs(mu_(i) * gap));
+      }
     }
     for (int j = 0; j < nx; ++j) {
       const double gap = z_(j) < 0.0 ? x_(j) - lower_(j) : upper_(j) - x_(j);
@@ -431,7 +472,7 @@ private:
       m += penalty_eq_(i) * std::abs(c(i));
     }
     for (int i = 0; i < ni; ++i) {
-      m += penalty_in_(i) * std::max(g(i), 0.0);
+      m += penalty_in_(i) * row_violation(g, i);
     }
     return m;
   }
@@ -460,7 +501,7 @@ private:
       penalty_eq_(i) = std::max(l, 0.5 * (penalty_eq_(i) + l));
     }
     for (int i = 0; i < ni; ++i) {
-      const double l = mu_(i);
+      const double l = std::abs(mu_(i));
       penalty_in_(i) = std::max(l, 0.5 * (penalty_in_(i) + l));
     }
     const double phi0 = merit(f_, c_, g_);
@@ -519,8 +560,7 @@ private:
   SolveStatus second_order_correction(P& problem, double phi0, double derivative)
   {
     subtract_jacobian_step(c_trial_, g_trial_);
-    const QpProblem<nx, ne, ni> qp{grad_f_, dc_, qp_ce_, dg_, qp_ci_, qp_lower_, qp_upper_};
-    const QpStatus qs = qp_.solve(qp, qp_options(false));
+    const QpStatus qs = qp_.solve(qp_problem(qp_ce_, qp_ci_), qp_options(false));
     report_.qp_iterations += qp_.iterations();
     if (qs != QpStatus::solved) {
       return SolveStatus::line_search_failed;
@@ -719,7 +759,7 @@ private:
   bool unconstrained_ = false;
   bool limited_memory_ = false;
   [[no_unique_address]] std::conditional_t<may_be_unconstrained,
-                                           LimitedMemoryBfgs<nx, limited_memory_capacity>, NoLimitedMemory> lbfgs_;
+                                           LimitedMemoryBfgs<nx, limited_memory_capacity>, Unused> lbfgs_;
   double delta_ = 0.0;
 
   Vector<nx> lower_;
@@ -734,6 +774,8 @@ private:
   Vector<ne> c_trial_;
   Vector<ni> g_;
   Vector<ni> g_trial_;
+  Vector<ni> g_lower_;  // row bounds, -infinity and 0 for problems with g(x) <= 0
+  Vector<ni> g_upper_;
   Vector<nx> grad_f_;
   Vector<nx> grad_trial_;
   Vector<nx> grad_lagrangian_;
@@ -750,6 +792,7 @@ private:
   Vector<nx> qp_upper_;
   Vector<ne> qp_ce_;
   Vector<ni> qp_ci_;
+  [[no_unique_address]] std::conditional_t<two_sided, Vector<ni>, Unused> qp_cl_;
 
   std::array<int, static_cast<std::size_t>(ne + ni)> multiplier_rows_{};
 

@@ -3,14 +3,17 @@
 // "A numerically stable dual method for solving strictly convex quadratic programs",
 // Math. Programming 27:1-33:
 //
-//   min_d  1/2 d^T H d + g^T d   s.t.  Ae d + ce = 0,  Ai d + ci <= 0,  lower <= d <= upper.
+//   min_d  1/2 d^T H d + g^T d   s.t.  Ae d + ce = 0,  Ai d + ci <= 0 <= Ai d + cl,  lower <= d <= upper.
 //
+// Each row of Ai has an upper side (ci = -infinity: none) and, when the caller passes cl, a
+// lower side (cl = +infinity: none); a range is one row of Ai, not two.
 // It works on J = L^{-T} Q (H = L L^T) and the triangular R of the active normals, both updated
 // by Givens rotations, so adding or dropping a constraint costs O(n^2). Bounds are handled as
 // unit normals without forming them. An optional elastic variable delta in [0, 1] relaxes
 // inconsistent linearisations as in Kraft's SLSQP (DFVLR-FB 88-28, 1988): the constraints
-// become Ae d + (1 - delta) ce = 0 and Ai d + (1 - delta) max(ci, 0) + min(ci, 0) <= 0, and
-// delta^2 is penalised, so d = 0, delta = 1 is always feasible.
+// become Ae d + (1 - delta) ce = 0, Ai d + (1 - delta) max(ci, 0) + min(ci, 0) <= 0 and
+// Ai d + (1 - delta) min(cl, 0) + max(cl, 0) >= 0, and delta^2 is penalised, so d = 0,
+// delta = 1 is always feasible.
 
 #include "optim/linalg/cholesky.hpp"
 #include "optim/linalg/dot.hpp"
@@ -34,6 +37,7 @@ struct QpProblem {
   const Vector<mi>& ci;
   const Vector<n>& lower;  // -infinity / +infinity for absent bounds
   const Vector<n>& upper;
+  const Vector<mi>* cl = nullptr;  // lower sides Ai d + cl >= 0; null: upper sides only
 };
 
 struct QpOptions {
@@ -97,7 +101,8 @@ public:
 
   const Vector<n>& d() const { return d_; }
   double delta() const { return nva_ == nv ? x_(n) : 0.0; }
-  // Multipliers with H d + g + Ae^T lambda + Ai^T mu + z = 0, mu >= 0, z = z_upper - z_lower.
+  // Multipliers with H d + g + Ae^T lambda + Ai^T mu + z = 0, z = z_upper - z_lower; mu >= 0 where
+  // the upper side of a row is active, mu <= 0 where its lower side is.
   const Vector<me>& lambda() const { return lambda_; }
   const Vector<mi>& mu() const { return mu_; }
   const Vector<n>& z() const { return z_bounds_; }
@@ -110,7 +115,8 @@ private:
   static constexpr int first_inequality = me;
   static constexpr int first_lower = me + mi;
   static constexpr int first_upper = me + mi + nv;
-  static constexpr int num_ids = me + mi + 2 * nv;
+  static constexpr int first_row_lower = me + mi + 2 * nv;  // lower sides of the rows of Ai
+  static constexpr int num_ids = me + 2 * mi + 2 * nv;
   static constexpr double inf = std::numeric_limits<double>::infinity();
   // A new normal whose component outside the active span is this small relative to its length
   // is treated as linearly dependent on the active normals.
@@ -119,6 +125,7 @@ private:
   enum class AddResult { added, dependent, infeasible, iteration_limit };
 
   bool is_equality(int id) const { return id < first_inequality; }
+  bool is_bound(int id) const { return id >= first_lower && id < first_row_lower; }
 
   void compute_elastic_column(const QpProblem<n, me, mi>& p)
   {
@@ -127,6 +134,12 @@ private:
     }
     for (int i = 0; i < mi; ++i) {
       elastic_in_(i) = p.ci(i) > 0.0 ? p.ci(i) : 0.0;
+    }
+    if (p.cl != nullptr) {
+      for (int i = 0; i < mi; ++i) {
+        const double cl = (*p.cl)(i);
+        elastic_lo_(i) = cl < 0.0 ? -cl : 0.0;
+      }
     }
   }
 
@@ -143,17 +156,30 @@ private:
       const int j = id - first_lower;
       return j < n ? p.lower(j) : 0.0;
     }
-    const int j = id - first_upper;
-    return j < n ? -p.upper(j) : -1.0;
+    if (id < first_row_lower) {
+      const int j = id - first_upper;
+      return j < n ? -p.upper(j) : -1.0;
+    }
+    return -(*p.cl)(id - first_row_lower);
   }
 
   // n^T v for constraint id over the active dimension.
   double normal_dot(const QpProblem<n, me, mi>& p, int id, const Vector<nv>& v) const
   {
-    if (id >= first_lower) {
+    if (is_bound(id)) {
       return id < first_upper ? v(id - first_lower) : -v(id - first_upper);
     }
     double s = 0.0;
+    if (id >= first_row_lower) {
+      const int i = id - first_row_lower;
+      for (int k = 0; k < n; ++k) {
+        s += p.Ai(i, k) * v(k);
+      }
+      if (nva_ == nv) {
+        s += elastic_lo_(i) * v(n);
+      }
+      return s;
+    }
     if (id < first_inequality) {
       for (int k = 0; k < n; ++k) {
         s += p.Ae(id, k) * v(k);
@@ -176,7 +202,7 @@ private:
   // dvec_ = J^T (sign n_id).
   void compute_dvec(const QpProblem<n, me, mi>& p, int id, double sign)
   {
-    if (id >= first_lower) {
+    if (is_bound(id)) {
       const int j = id < first_upper ? id - first_lower : id - first_upper;
       const double s = id < first_upper ? sign : -sign;
       for (int k = 0; k < nva_; ++k) {
@@ -189,6 +215,12 @@ private:
         normal_(k) = sign * p.Ae(id, k);
       }
       normal_(n) = sign * elastic_eq_(id);
+    } else if (id >= first_row_lower) {
+      const int i = id - first_row_lower;
+      for (int k = 0; k < n; ++k) {
+        normal_(k) = sign * p.Ai(i, k);
+      }
+      normal_(n) = sign * elastic_lo_(i);
     } else {
       const int i = id - first_inequality;
       for (int k = 0; k < n; ++k) {
@@ -241,10 +273,10 @@ private:
       // Goldfarb-Idnani S-pair only if every inequality multiplier comes out non-negative.
       for (int w = 0; w < warm_count_; ++w) {
         const int id = warm_ids_[static_cast<std::size_t>(w)];
-        if (id >= first_lower && (id - first_lower) % nv == n && nva_ != nv) {
+        if (is_bound(id) && (id - first_lower) % nv == n && nva_ != nv) {
           continue;
         }
-        if (!bound_is_finite(p, id)) {
+        if (!side_is_present(p, id)) {
           continue;
         }
         const AddResult r = add_constraint(p, id, 1.0, true);
@@ -270,6 +302,16 @@ private:
             slack_(i) < worst_slack) {
           worst = id;
           worst_slack = slack_(i);
+        }
+      }
+      if (p.cl != nullptr) {
+        for (int i = 0; i < mi; ++i) {
+          const int id = first_row_lower + i;
+          if (!active_flag_[static_cast<std::size_t>(id)] && slack_lo_(i) < -tolerance(p, id) &&
+              slack_lo_(i) < worst_slack) {
+            worst = id;
+            worst_slack = slack_lo_(i);
+          }
         }
       }
       for (int j = 0; j < nva_; ++j) {
@@ -305,16 +347,17 @@ private:
     }
   }
 
-  bool bound_is_finite(const QpProblem<n, me, mi>& p, int id) const
+  // Whether constraint id exists in this QP: absent bounds and row sides have an infinite
+  // right-hand side (a remembered active set may name them after the caller dropped them).
+  bool side_is_present(const QpProblem<n, me, mi>& p, int id) const
   {
-    if (id < first_lower) {
+    if (id < first_inequality) {
       return true;
     }
-    const int j = id < first_upper ? id - first_lower : id - first_upper;
-    if (j == n) {
-      return true;
+    if (id >= first_row_lower && p.cl == nullptr) {
+      return false;
     }
-    return id < first_upper ? p.lower(j) > -inf : p.upper(j) < inf;
+    return std::isfinite(rhs(p, id));
   }
 
   double tolerance(const QpProblem<n, me, mi>& p, int id) const
@@ -324,6 +367,10 @@ private:
 
   void compute_inequality_slacks(const QpProblem<n, me, mi>& p)
   {
+    if (p.cl != nullptr) {
+      compute_two_sided_slacks(p);
+      return;
+    }
     // s = -(Ai d) + max(ci, 0) delta - ci, column by column for contiguous access.
     for (int i = 0; i < mi; ++i) {
       slack_(i) = -p.ci(i);
@@ -339,6 +386,25 @@ private:
       for (int i = 0; i < mi; ++i) {
         slack_(i) += elastic_in_(i) * x_(n);
       }
+    }
+  }
+
+  // One pass for Ai d, then both sides: s_upper = -(Ai d) + max(ci, 0) delta - ci and
+  // s_lower = Ai d + max(-cl, 0) delta + cl (infinite where a side is absent).
+  void compute_two_sided_slacks(const QpProblem<n, me, mi>& p)
+  {
+    row_value_.setZero();
+    for (int k = 0; k < n; ++k) {
+      const double* a = p.Ai.data() + static_cast<Eigen::Index>(k) * mi;
+      const double xk = x_(k);
+      for (int i = 0; i < mi; ++i) {
+        row_value_(i) += a[i] * xk;
+      }
+    }
+    const double delta = nva_ == nv ? x_(n) : 0.0;
+    for (int i = 0; i < mi; ++i) {
+      slack_(i) = -p.ci(i) - row_value_(i) + elastic_in_(i) * delta;
+      slack_lo_(i) = (*p.cl)(i) + row_value_(i) + elastic_lo_(i) * delta;
     }
   }
 
@@ -514,7 +580,9 @@ private:
         lambda_(id) = -sign_[kk] * u;
         continue;
       }
-      if (id < first_lower) {
+      if (id >= first_row_lower) {
+        mu_(id - first_row_lower) = -u;
+      } else if (id < first_lower) {
         mu_(id - first_inequality) = u;
       } else if (id < first_upper) {
         if (id - first_lower < n) {
@@ -523,7 +591,7 @@ private:
       } else if (id - first_upper < n) {
         z_bounds_(id - first_upper) += u;
       }
-      const bool elastic_bound = id >= first_lower && (id - first_lower) % nv == n;
+      const bool elastic_bound = is_bound(id) && (id - first_lower) % nv == n;
       if (nva_ == n && !elastic_bound) {
         warm_ids_[static_cast<std::size_t>(warm_count_++)] = id;
       }
@@ -547,8 +615,11 @@ private:
   Vector<nv> r_;
   Vector<nv> normal_;
   Vector<mi> slack_;
+  Vector<mi> slack_lo_;
+  Vector<mi> row_value_;
   Vector<me> elastic_eq_;
   Vector<mi> elastic_in_;
+  Vector<mi> elastic_lo_;
   std::array<int, nv> active_{};
   std::array<double, nv> sign_{};
   std::array<double, nv> u_{};

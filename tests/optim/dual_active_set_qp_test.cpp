@@ -1,9 +1,11 @@
-// Goldfarb-Idnani QP: KKT conditions on random strictly convex QPs, warm starts, infeasibility.
+// Goldfarb-Idnani QP: KKT conditions on random strictly convex QPs, warm starts, infeasibility,
+// two-sided rows against the same rows split in two.
 
 #include "optim/qp/dual_active_set_qp.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -284,5 +286,142 @@ TEST(DualActiveSetQp, EqualityMultiplierHasTheCallersSign)
   EXPECT_NEAR(solver.d()(0), 1.0, 1e-14);
   EXPECT_NEAR(solver.lambda()(0), -2.0, 1e-14);
 }
+
+// The rows of make_random_qp(seed) with a lower side as well: Ai d + ci <= 0 <= Ai d + cl around a
+// random point d0, tight enough that both sides become active; some rows have one side only.
+struct TwoSidedQp {
+  RandomQp base;
+  Vector<mi> cl;
+  QpProblem<n, me, mi> view() const
+  {
+    return {base.g, base.Ae, base.ce, base.Ai, base.ci, base.lower, base.upper, &cl};
+  }
+};
+
+TwoSidedQp make_two_sided_qp(std::uint64_t seed)
+{
+  SplitMix rng(5000 + seed);
+  TwoSidedQp qp{make_random_qp(seed), Vector<mi>::Zero()};
+  qp.base.lower.setConstant(-inf);
+  qp.base.upper.setConstant(inf);
+  Vector<n> d0;
+  for (int i = 0; i < n; ++i) {
+    d0(i) = rng.uniform(-0.5, 0.5);
+  }
+  for (int r = 0; r < mi; ++r) {
+    const double value = qp.base.Ai.row(r).dot(d0);
+    qp.base.ci(r) = r % 5 == 2 ? -inf : -value - rng.uniform(0.0, 0.2);
+    qp.cl(r) = r % 5 == 3 ? inf : -value + rng.uniform(0.0, 0.2);
+  }
+  for (int r = 0; r < me; ++r) {
+    qp.base.ce(r) = -qp.base.Ae.row(r).dot(d0);
+  }
+  return qp;
+}
+
+// The same QP with every present side as its own row Ai d + ci <= 0 (a lower side as
+// -Ai d - cl <= 0); an absent side becomes the row 0 d - 1 <= 0.
+struct SplitQp {
+  Matrix<n, n> H;
+  Vector<n> g;
+  Matrix<me, n> Ae;
+  Vector<me> ce;
+  Matrix<2 * mi, n> Ai;
+  Vector<2 * mi> ci;
+  Vector<n> lower;
+  Vector<n> upper;
+  QpProblem<n, me, 2 * mi> view() const { return {g, Ae, ce, Ai, ci, lower, upper}; }
+};
+
+SplitQp split(const TwoSidedQp& qp)
+{
+  SplitQp s{qp.base.H, qp.base.g, qp.base.Ae, qp.base.ce, {}, {}, qp.base.lower, qp.base.upper};
+  for (int r = 0; r < mi; ++r) {
+    const bool has_upper = std::isfinite(qp.base.ci(r));
+    const bool has_lower = std::isfinite(qp.cl(r));
+    s.Ai.row(r) = qp.base.Ai.row(r) * (has_upper ? 1.0 : 0.0);
+    s.ci(r) = has_upper ? qp.base.ci(r) : -1.0;
+    s.Ai.row(mi + r) = qp.base.Ai.row(r) * (has_lower ? -1.0 : 0.0);
+    s.ci(mi + r) = has_lower ? -qp.cl(r) : -1.0;
+  }
+  return s;
+}
+
+TEST(DualActiveSetQp, TwoSidedRowsGiveTheSolutionOfTheRowsSplitInTwo)
+{
+  int upper_active = 0;
+  int lower_active = 0;
+  for (std::uint64_t seed = 1; seed <= 50; ++seed) {
+    const TwoSidedQp qp = make_two_sided_qp(seed);
+    const SplitQp reference_qp = split(qp);
+    DualActiveSetQp<n, me, mi> solver;
+    DualActiveSetQp<n, me, 2 * mi> reference;
+    ASSERT_TRUE(solver.set_hessian(qp.base.H));
+    ASSERT_TRUE(reference.set_hessian(qp.base.H));
+    ASSERT_EQ(reference.solve(reference_qp.view(), QpOptions{}), QpStatus::solved) << "seed " << seed;
+    ASSERT_EQ(solver.solve(qp.view(), QpOptions{}), QpStatus::solved) << "seed " << seed;
+    EXPECT_LT((solver.d() - reference.d()).lpNorm<Eigen::Infinity>(), kKktTolerance) << "seed " << seed;
+    EXPECT_LT((solver.lambda() - reference.lambda()).lpNorm<Eigen::Infinity>(), kKktTolerance) << "seed " << seed;
+    // One signed multiplier per row: positive on the upper side, negative on the lower.
+    const Vector<mi> mu = reference.mu().head<mi>() - reference.mu().tail<mi>();
+    EXPECT_LT((solver.mu() - mu).lpNorm<Eigen::Infinity>(), kKktTolerance) << "seed " << seed;
+    const Vector<n> r = qp.base.H * solver.d() + qp.base.g + qp.base.Ae.transpose() * solver.lambda() +
+                        qp.base.Ai.transpose() * solver.mu();
+    EXPECT_LT(r.lpNorm<Eigen::Infinity>(), kKktTolerance) << "seed " << seed;
+    for (int i = 0; i < mi; ++i) {
+      upper_active += solver.mu()(i) > 0.0 ? 1 : 0;
+      lower_active += solver.mu()(i) < 0.0 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(upper_active, 50);  // both sides are exercised
+  EXPECT_GT(lower_active, 50);
+}
+
+TEST(DualActiveSetQp, WarmStartDropsASideThatNoLongerExists)
+{
+  TwoSidedQp qp = make_two_sided_qp(11);
+  DualActiveSetQp<n, me, mi> solver;
+  ASSERT_TRUE(solver.set_hessian(qp.base.H));
+  ASSERT_EQ(solver.solve(qp.view(), QpOptions{}), QpStatus::solved);
+  int row = -1;
+  for (int i = 0; i < mi && row < 0; ++i) {
+    row = solver.mu()(i) < 0.0 ? i : -1;
+  }
+  ASSERT_GE(row, 0) << "the test needs an active lower side";
+  qp.cl(row) = inf;
+  DualActiveSetQp<n, me, mi> cold;
+  ASSERT_TRUE(cold.set_hessian(qp.base.H));
+  ASSERT_EQ(cold.solve(qp.view(), QpOptions{}), QpStatus::solved);
+  QpOptions warm;
+  warm.warm_start = true;
+  ASSERT_EQ(solver.solve(qp.view(), warm), QpStatus::solved);
+  EXPECT_LT((solver.d() - cold.d()).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_GE(solver.mu()(row), 0.0);
+}
+
+TEST(DualActiveSetQp, ElasticModeRelaxesAViolatedLowerSide)
+{
+  // 2 <= d1 <= 3 as one row (lower side violated at d = 0, relaxed to d1 >= 2 (1 - delta)) and
+  // d1 <= 1 as another: the least relaxation is delta = 1/2 at d1 = 1, as for the one-sided rows.
+  Matrix<2, 2> H = Matrix<2, 2>::Identity();
+  Vector<2> g = Vector<2>::Zero();
+  Matrix<0, 2> Ae;
+  Vector<0> ce;
+  Matrix<2, 2> Ai;
+  Ai << 1.0, 0.0, 1.0, 0.0;
+  Vector<2> ci(-3.0, -1.0);
+  Vector<2> cl(-2.0, inf);
+  Vector<2> lower = Vector<2>::Constant(-inf);
+  Vector<2> upper = Vector<2>::Constant(inf);
+  DualActiveSetQp<2, 0, 2> solver;
+  ASSERT_TRUE(solver.set_hessian(H));
+  EXPECT_EQ(solver.solve({g, Ae, ce, Ai, ci, lower, upper, &cl}, QpOptions{}), QpStatus::infeasible);
+  QpOptions elastic;
+  elastic.elastic = true;
+  ASSERT_EQ(solver.solve({g, Ae, ce, Ai, ci, lower, upper, &cl}, elastic), QpStatus::solved);
+  EXPECT_NEAR(solver.delta(), 0.5, 1e-12);
+  EXPECT_NEAR(solver.d()(0), 1.0, 1e-12);
+}
+
 
 }  // namespace

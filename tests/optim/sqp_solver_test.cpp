@@ -1,4 +1,5 @@
-// The SQP's interface: budgets and resumption, warm starts, failure statuses, no heap.
+// The SQP's interface: budgets and resumption, warm starts, failure statuses, no heap, two-sided
+// inequality rows.
 
 #include "optim/sqp_solver.hpp"
 #include "tests/optim/hs_problems.hpp"
@@ -6,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -224,6 +226,86 @@ TEST(SqpSolver, BestFeasibleIterateMeetsTheFeasibilityTolerance)
   EXPECT_LE(std::abs(c(0)), SqpSettings{}.feasibility_tolerance);
   EXPECT_LE(g(0), SqpSettings{}.feasibility_tolerance);
   EXPECT_EQ(f, g_hs071_a.report().best_feasible_objective);
+}
+
+// min |x - t|^2 on the annulus 1 <= |x|^2 <= 4 cut by x0 - x1 <= 0.5: the annulus as one
+// two-sided row, the cut as a row without lower side.
+struct AnnulusRanged {
+  static constexpr int num_variables = 2, num_equality = 0, num_inequality = 2;
+  Vector<2> target;
+  void bounds(Vector<2>& l, Vector<2>& u) const
+  {
+    l.setConstant(-std::numeric_limits<double>::infinity());
+    u.setConstant(std::numeric_limits<double>::infinity());
+  }
+  void inequality_bounds(Vector<2>& l, Vector<2>& u) const
+  {
+    l << 1.0, -std::numeric_limits<double>::infinity();
+    u << 4.0, 0.5;
+  }
+  bool evaluate_functions(const Vector<2>& x, double& f, Vector<0>&, Vector<2>& g)
+  {
+    f = (x - target).squaredNorm();
+    g << x.squaredNorm(), x(0) - x(1);
+    return true;
+  }
+  bool evaluate_gradients(const Vector<2>& x, Vector<2>& gf, Matrix<0, 2>&, Matrix<2, 2>& dg)
+  {
+    gf = 2.0 * (x - target);
+    dg << 2.0 * x(0), 2.0 * x(1), 1.0, -1.0;
+    return true;
+  }
+};
+
+// The same problem with one-sided rows: |x|^2 - 4 <= 0, 1 - |x|^2 <= 0, x0 - x1 - 0.5 <= 0.
+struct AnnulusSplit {
+  static constexpr int num_variables = 2, num_equality = 0, num_inequality = 3;
+  Vector<2> target;
+  void bounds(Vector<2>& l, Vector<2>& u) const
+  {
+    l.setConstant(-std::numeric_limits<double>::infinity());
+    u.setConstant(std::numeric_limits<double>::infinity());
+  }
+  bool evaluate_functions(const Vector<2>& x, double& f, Vector<0>&, Vector<3>& g)
+  {
+    f = (x - target).squaredNorm();
+    g << x.squaredNorm() - 4.0, 1.0 - x.squaredNorm(), x(0) - x(1) - 0.5;
+    return true;
+  }
+  bool evaluate_gradients(const Vector<2>& x, Vector<2>& gf, Matrix<0, 2>&, Matrix<3, 2>& dg)
+  {
+    gf = 2.0 * (x - target);
+    dg << 2.0 * x(0), 2.0 * x(1), -2.0 * x(0), -2.0 * x(1), 1.0, -1.0;
+    return true;
+  }
+};
+
+TEST(SqpSolver, TwoSidedRowsReachTheSolutionOfTheRowsSplitInTwo)
+{
+  const std::array<Vector<2>, 4> targets = {Vector<2>(3.0, 3.0), Vector<2>(0.1, 0.2), Vector<2>(2.0, -2.0),
+                                            Vector<2>(0.3, -1.5)};
+  const Vector<2> start(0.5, 1.5);
+  for (const Vector<2>& t : targets) {
+    AnnulusRanged ranged{t};
+    AnnulusSplit split{t};
+    SqpSolver<AnnulusRanged> a{SqpSettings{}};
+    SqpSolver<AnnulusSplit> b{SqpSettings{}};
+    ASSERT_EQ(a.solve(ranged, start), SolveStatus::converged) << t.transpose();
+    ASSERT_EQ(b.solve(split, start), SolveStatus::converged) << t.transpose();
+    EXPECT_LT((a.x() - b.x()).lpNorm<Eigen::Infinity>(), 1e-8) << t.transpose();
+    EXPECT_NEAR(a.objective(), b.objective(), 1e-10) << t.transpose();
+    EXPECT_NEAR(a.mu()(0), b.mu()(0) - b.mu()(1), 1e-7) << t.transpose();
+    EXPECT_NEAR(a.mu()(1), b.mu()(2), 1e-7) << t.transpose();
+  }
+  // Inside the hole the lower side holds: the solution is t scaled to radius 1, mu < 0; also
+  // from starts that violate the lower side, which the merit's penalty must weigh as violations.
+  AnnulusRanged hole{Vector<2>(0.1, 0.2)};
+  for (const Vector<2>& x0 : {start, Vector<2>(0.02, 0.01), Vector<2>(-0.3, 0.1)}) {
+    SqpSolver<AnnulusRanged> solver{SqpSettings{}};
+    ASSERT_EQ(solver.solve(hole, x0), SolveStatus::converged) << x0.transpose();
+    EXPECT_LT((solver.x() - hole.target.normalized()).lpNorm<Eigen::Infinity>(), 1e-8) << x0.transpose();
+    EXPECT_LT(solver.mu()(0), 0.0);
+  }
 }
 
 }  // namespace
