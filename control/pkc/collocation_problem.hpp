@@ -9,12 +9,12 @@
 // position limits (and, on acceleration level, velocity limits) are bounds on the state
 // variables; velocity limits on velocity level are rows on f_k, acceleration limits are rows on
 // the central differences of f_k (velocity level, as in the seed) or on f_k (acceleration level),
-// two rows (value - max <= 0, min - value <= 0) per joint and node. With `FixFirst` u_0 is the
-// last applied control, not a variable.
+// one two-sided row (-max <= value <= max) per joint and node. With `FixFirst` u_0 is the last
+// applied control, not a variable.
 //
 // Idle nodes (k >= node_count) are held by their defects at the last active state
-// (q_{k+1} = q_k, qd_{k+1} = qd_k), carry no cost and write inactive limit rows (-1), so the
-// row and variable counts stay fixed while the horizon shortens.
+// (q_{k+1} = q_k, qd_{k+1} = qd_k), carry no cost and have unbounded limit rows, so the row and
+// variable counts stay fixed while the horizon shortens.
 
 #include "control/ik/differential_ik.hpp"
 #include "control/pkc/pkc_horizon.hpp"
@@ -52,7 +52,7 @@ public:
   static constexpr int velocity_first_node = first_free;
   static constexpr int acceleration_nodes = Limits.acceleration ? (velocity_level ? K : free_nodes) : 0;
   static constexpr int acceleration_first_node = velocity_level ? 0 : first_free;
-  static constexpr int num_inequality = 2 * N * (velocity_nodes + acceleration_nodes);
+  static constexpr int num_inequality = N * (velocity_nodes + acceleration_nodes);
 
   using Vec = Eigen::Matrix<double, N, 1>;
   using Mat = Eigen::Matrix<double, N, N>;
@@ -87,6 +87,24 @@ public:
         }
       }
     }
+  }
+
+  // Velocity and acceleration limits of the active nodes; rows of idle nodes are unbounded.
+  void inequality_bounds(optim::Vector<num_inequality>& lower, optim::Vector<num_inequality>& upper) const
+  {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    int row = 0;
+    const auto kind = [&](int first, int count, const std::array<double, N>& magnitude) {
+      for (int k = first; k < first + count; ++k, row += N) {
+        const bool active = k < horizon_.node_count;
+        for (int i = 0; i < N; ++i) {
+          lower(row + i) = active ? -magnitude[at(i)] : -inf;
+          upper(row + i) = active ? magnitude[at(i)] : inf;
+        }
+      }
+    };
+    kind(velocity_first_node, velocity_nodes, model_.qd_max);
+    kind(acceleration_first_node, acceleration_nodes, model_.qdd_max);
   }
 
   // Control at node k (node 0 is u_previous with FixFirst).
@@ -319,38 +337,27 @@ private:
     return (f_[at(k + 1)] - f_[at(k - 1)]) / (2.0 * h);
   }
 
-  template <typename G>
-  void limit_pair(G& g, int row, int k, const Vec& value, const std::array<double, N>& magnitude) const
-  {
-    const bool active = k < horizon_.node_count;
-    for (int i = 0; i < N; ++i) {
-      g(row + i) = active ? value(i) - magnitude[at(i)] : -1.0;
-      g(row + N + i) = active ? -magnitude[at(i)] - value(i) : -1.0;
-    }
-  }
-
   void fill_limit_values(optim::Vector<num_inequality>& g) const
   {
-    int row = 0;
-    const int n_nodes = horizon_.node_count;
-    for (int n = 0; n < velocity_nodes; ++n, row += 2 * N) {
-      const int k = velocity_first_node + n;
-      limit_pair(g, row, k, k < n_nodes ? f_[at(k)] : Vec::Zero().eval(), model_.qd_max);
-    }
-    for (int n = 0; n < acceleration_nodes; ++n, row += 2 * N) {
-      const int k = acceleration_first_node + n;
-      limit_pair(g, row, k, k < n_nodes ? acceleration(k) : Vec::Zero().eval(), model_.qdd_max);
+    if constexpr (num_inequality > 0) {
+      int row = 0;
+      const int n_nodes = horizon_.node_count;
+      for (int n = 0; n < velocity_nodes; ++n, row += N) {
+        const int k = velocity_first_node + n;
+        g.template segment<N>(row) = k < n_nodes ? f_[at(k)] : Vec::Zero().eval();
+      }
+      for (int n = 0; n < acceleration_nodes; ++n, row += N) {
+        const int k = acceleration_first_node + n;
+        g.template segment<N>(row) = k < n_nodes ? acceleration(k) : Vec::Zero().eval();
+      }
     }
   }
 
-  // Adds scale * d f_IK,node / dx to the upper row block and its negative to the lower one.
+  // Adds scale * d f_IK,node / dx to the row block of one node.
   template <typename D>
   void add_f_jacobian(D& dg, int row, int node, double scale) const
   {
-    const auto add = [&](int col, const Mat& block) {
-      dg.template block<N, N>(row, col) += scale * block;
-      dg.template block<N, N>(row + N, col) -= scale * block;
-    };
+    const auto add = [&](int col, const Mat& block) { dg.template block<N, N>(row, col) += scale * block; };
     if (node >= first_free) {
       add(u_col(node), B_[at(node)]);
     }
@@ -370,13 +377,13 @@ private:
       const int n_nodes = horizon_.node_count;
       const int last = n_nodes - 1;
       const double inv_h = 1.0 / horizon_.h;
-      for (int n = 0; n < velocity_nodes; ++n, row += 2 * N) {
+      for (int n = 0; n < velocity_nodes; ++n, row += N) {
         const int k = velocity_first_node + n;
         if (k < n_nodes) {
           add_f_jacobian(dg, row, k, 1.0);
         }
       }
-      for (int n = 0; n < acceleration_nodes; ++n, row += 2 * N) {
+      for (int n = 0; n < acceleration_nodes; ++n, row += N) {
         const int k = acceleration_first_node + n;
         if (k >= n_nodes) {
           continue;

@@ -8,9 +8,9 @@
 // entry of the limit Jacobian is written once; or, for the objective alone, one adjoint
 // (reverse) sweep.
 //
-// The class is an NLP for optim::SqpSolver: inequality rows g(x) <= 0 are the joint limits (3d)
-// selected by `Limits`, two rows (upper, lower) per joint and node. With `FixFirst` the first
-// control is not a variable but the last applied one (the MPC continuity constraint).
+// The class is an NLP for optim::SqpSolver: its two-sided inequality rows lower <= g(x) <= upper
+// are the joint limits (3d) selected by `Limits`, one row per joint and node. With `FixFirst` the
+// first control is not a variable but the last applied one (the MPC continuity constraint).
 
 #include "control/ik/differential_ik.hpp"
 #include "control/pkc/pkc_horizon.hpp"
@@ -45,7 +45,7 @@ public:
 
   static constexpr int num_variables = N * free_nodes;
   static constexpr int num_equality = 0;
-  static constexpr int num_inequality = 2 * N * (position_nodes + velocity_nodes + acceleration_nodes);
+  static constexpr int num_inequality = N * (position_nodes + velocity_nodes + acceleration_nodes);
 
   using Vec = Eigen::Matrix<double, N, 1>;
   using Mat = Eigen::Matrix<double, N, N>;
@@ -67,6 +67,27 @@ public:
   {
     lower.setConstant(-std::numeric_limits<double>::infinity());
     upper.setConstant(std::numeric_limits<double>::infinity());
+  }
+
+  // The joint limits of the active nodes; rows of nodes beyond node_count are unbounded.
+  void inequality_bounds(optim::Vector<num_inequality>& lower, optim::Vector<num_inequality>& upper) const
+  {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    int row = 0;
+    const auto kind = [&](int first, int count, const auto& lo, const auto& hi) {
+      for (int k = first; k < first + count; ++k, row += N) {
+        const bool active = k < horizon_.node_count;
+        for (int i = 0; i < N; ++i) {
+          lower(row + i) = active ? lo(i) : -inf;
+          upper(row + i) = active ? hi(i) : inf;
+        }
+      }
+    };
+    kind(1, position_nodes, [&](int i) { return model_.q_min[at(i)]; }, [&](int i) { return model_.q_max[at(i)]; });
+    kind(velocity_first_node, velocity_nodes, [&](int i) { return -model_.qd_max[at(i)]; },
+         [&](int i) { return model_.qd_max[at(i)]; });
+    kind(acceleration_first_node, acceleration_nodes, [&](int i) { return -model_.qdd_max[at(i)]; },
+         [&](int i) { return model_.qdd_max[at(i)]; });
   }
 
   // Control at node k for the variables x (node 0 is u_previous with FixFirst).
@@ -281,54 +302,30 @@ private:
     return (qd_[at(k + 1)] - qd_[at(k - 1)]) / (2.0 * h);
   }
 
-  template <typename G>
-  static void limit_pair(G& g, int row, const Vec& value, const std::array<double, N>& lo, const std::array<double, N>& hi,
-                         bool active)
-  {
-    for (int i = 0; i < N; ++i) {
-      g(row + i) = active ? value(i) - hi[at(i)] : -1.0;
-      g(row + N + i) = active ? lo[at(i)] - value(i) : -1.0;
-    }
-  }
-
+  // Joint positions, velocities and accelerations of the limit rows (0 beyond the active nodes).
   void fill_limit_values(optim::Vector<num_inequality>& g) const
   {
-    int row = 0;
-    const int n_nodes = horizon_.node_count;
-    std::array<double, N> neg_qd{};
-    std::array<double, N> neg_qdd{};
-    for (int i = 0; i < N; ++i) {
-      neg_qd[at(i)] = -model_.qd_max[at(i)];
-      neg_qdd[at(i)] = -model_.qdd_max[at(i)];
-    }
-    for (int n = 0; n < position_nodes; ++n, row += 2 * N) {
-      const int k = 1 + n;
-      limit_pair(g, row, q_[at(k)], model_.q_min, model_.q_max, k < n_nodes);
-    }
-    for (int n = 0; n < velocity_nodes; ++n, row += 2 * N) {
-      const int k = velocity_first_node + n;
-      limit_pair(g, row, qd_[at(k)], neg_qd, model_.qd_max, k < n_nodes);
-    }
-    for (int n = 0; n < acceleration_nodes; ++n, row += 2 * N) {
-      const int k = acceleration_first_node + n;
-      limit_pair(g, row, k < n_nodes ? acceleration(k) : Vec::Zero().eval(), neg_qdd, model_.qdd_max, k < n_nodes);
+    if constexpr (num_inequality > 0) {
+      int row = 0;
+      const int n_nodes = horizon_.node_count;
+      const auto kind = [&](int first, int count, const auto& value) {
+        for (int k = first; k < first + count; ++k, row += N) {
+          g.template segment<N>(row) = k < n_nodes ? value(k) : Vec::Zero().eval();
+        }
+      };
+      kind(1, position_nodes, [&](int k) { return q_[at(k)]; });
+      kind(velocity_first_node, velocity_nodes, [&](int k) { return qd_[at(k)]; });
+      kind(acceleration_first_node, acceleration_nodes, [&](int k) { return acceleration(k); });
     }
   }
 
-  // The upper (+S) and lower (-S) row of a limit pair, in the block column of one control.
-  template <typename D>
-  static void jacobian_pair(D& dg, int row, int col, const Mat& S)
-  {
-    dg.template block<N, N>(row, col) = S;
-    dg.template block<N, N>(row + N, col) = -S;
-  }
-  // The limit pairs of `count` consecutive nodes that do not depend on the control in `col`: one
+  // The limit rows of `count` consecutive nodes that do not depend on the control in `col`: one
   // contiguous run per column of the column-major Jacobian.
   template <typename D>
-  static void zero_pairs(D& dg, int row, int col, int count)
+  static void zero_rows(D& dg, int row, int col, int count)
   {
     if (count > 0) {
-      dg.template middleCols<N>(col).middleRows(row, 2 * N * count).setZero();
+      dg.template middleCols<N>(col).middleRows(row, N * count).setZero();
     }
   }
 
@@ -361,12 +358,12 @@ private:
       const auto kind = [&](int first, int count, int dependent, const auto& sensitivity) {
         const int last = std::min(first + count, n_nodes);  // one past the last active node
         const int begin = std::clamp(dependent, first, std::max(first, last));
-        zero_pairs(dg, row, col, begin - first);
+        zero_rows(dg, row, col, begin - first);
         for (int k = begin; k < last; ++k) {
-          jacobian_pair(dg, row + 2 * N * (k - first), col, sensitivity(k));
+          dg.template block<N, N>(row + N * (k - first), col) = sensitivity(k);
         }
-        zero_pairs(dg, row + 2 * N * (std::max(begin, last) - first), col, first + count - std::max(begin, last));
-        row += 2 * N * count;
+        zero_rows(dg, row + N * (std::max(begin, last) - first), col, first + count - std::max(begin, last));
+        row += N * count;
       };
       kind(1, position_nodes, j + 1, [&](int k) -> const Mat& { return Sq_[at(k)]; });
       kind(velocity_first_node, velocity_nodes, j, [&](int k) -> const Mat& { return Sqd_[at(k)]; });

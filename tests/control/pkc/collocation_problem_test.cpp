@@ -167,7 +167,7 @@ TEST(CollocationProblem, PositionAndAccelerationLevelVelocityLimitsAreBounds)
   using P = CollocationProblem<models::Planar4, 5, IkLevel::acceleration, kAllLimits, true, PlanarObjective>;
   static_assert(P::num_variables == 4 * 4 + 2 * 4 * 4);
   static_assert(P::num_equality == 2 * 4 * 4);
-  static_assert(P::num_inequality == 2 * 4 * 4);  // acceleration rows at nodes 1..4 only
+  static_assert(P::num_inequality == 4 * 4);  // two-sided acceleration rows at nodes 1..4 only
   auto p = std::make_unique<P>(planar, kPlanarCost, PkcSettings{});
   P::X lower;
   P::X upper;

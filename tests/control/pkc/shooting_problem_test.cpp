@@ -122,11 +122,63 @@ TEST(ShootingProblem, AccelerationLevelDerivativesMatchCentralDifferencesPanda)
 
 TEST(ShootingProblem, RowCountsMatchTheReferenceMpcSize)
 {
-  // benchmarks.md B3: 98 variables (u_2..u_15, u_1 fixed) and 392 position + velocity rows.
+  // benchmarks.md B3: 98 variables (u_2..u_15, u_1 fixed) and the 392 one-sided position and
+  // velocity limits as 196 two-sided rows.
   using P = ShootingProblem<models::Panda, 15, IkLevel::velocity, LimitRows{true, true, false}, true, PandaObjective>;
   static_assert(P::num_variables == 98);
-  static_assert(P::num_inequality == 392);
+  static_assert(P::num_inequality == 196);
   SUCCEED();
+}
+
+// Each row is one joint's position, velocity or acceleration at one node, bounded by the model's
+// limits while the node is active and unbounded beyond node_count.
+TEST(ShootingProblem, LimitRowsAreTheSimulatedJointStatesWithinTheModelLimits)
+{
+  using P = ShootingProblem<models::Planar4, 10, IkLevel::velocity, kAllLimits, true, PlanarObjective>;
+  auto p = std::make_unique<P>(planar, kPlanarCost, PkcSettings{});
+  constexpr int active = 7;
+  set_up_horizon(*p, planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, active);
+  SplitMix64 rng(6);
+  const P::X x = test::random_vector<P::num_variables>(rng, 0.5);
+  double f = 0.0;
+  optim::Vector<0> c;
+  optim::Vector<P::num_inequality> g;
+  ASSERT_TRUE(p->evaluate_functions(x, f, c, g));
+  optim::Vector<P::num_inequality> lower;
+  optim::Vector<P::num_inequality> upper;
+  p->inequality_bounds(lower, upper);
+  const double h = p->horizon().h;
+  int row = 0;
+  for (int k = 1; k < 10; ++k, row += 4) {  // positions of nodes 1..K-1
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_EQ(g(row + i), k < active ? p->q(k)(i) : 0.0) << "position node " << k;
+      EXPECT_EQ(lower(row + i), k < active ? planar.q_min[i] : -INFINITY);
+      EXPECT_EQ(upper(row + i), k < active ? planar.q_max[i] : INFINITY);
+    }
+  }
+  for (int k = 1; k < 10; ++k, row += 4) {  // velocities of the free nodes 1..K-1
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_EQ(g(row + i), k < active ? p->qd(k)(i) : 0.0) << "velocity node " << k;
+      EXPECT_EQ(upper(row + i), k < active ? planar.qd_max[i] : INFINITY);
+      EXPECT_EQ(lower(row + i), k < active ? -planar.qd_max[i] : -INFINITY);
+    }
+  }
+  for (int k = 0; k < 10; ++k, row += 4) {  // accelerations of every node, central differences
+    for (int i = 0; i < 4; ++i) {
+      if (k >= active) {
+        EXPECT_EQ(g(row + i), 0.0);
+        EXPECT_EQ(upper(row + i), INFINITY);
+        continue;
+      }
+      const double expected = k == 0            ? (p->qd(1)(i) - p->qd(0)(i)) / h
+                              : k == active - 1 ? (p->qd(k)(i) - p->qd(k - 1)(i)) / h
+                                                : (p->qd(k + 1)(i) - p->qd(k - 1)(i)) / (2.0 * h);
+      EXPECT_NEAR(g(row + i), expected, 1e-12) << "acceleration node " << k;
+      EXPECT_EQ(upper(row + i), planar.qdd_max[i]);
+      EXPECT_EQ(lower(row + i), -planar.qdd_max[i]);
+    }
+  }
+  EXPECT_EQ(row, P::num_inequality);
 }
 
 }  // namespace
