@@ -250,8 +250,13 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
                 format(d.forward_difference_us / d.analytic_us, 1) + "x", format(d.functions_us, 1),
                 format(d.jacobian_write_us, 1), format(bound, 1) + "x"});
   };
-  add("shooting (156 variables, 928 limit rows)", shoot, Shooting::num_variables);
-  add("collocation (308 variables, 152 defects)", coll, Collocation::num_variables);
+  add("shooting (" + std::to_string(Shooting::num_variables) + " variables, " +
+          std::to_string(Shooting::num_inequality) + " two-sided limit rows)",
+      shoot, Shooting::num_variables);
+  add("collocation (" + std::to_string(Collocation::num_variables) + " variables, " +
+          std::to_string(Collocation::num_equality) + " defects, " + std::to_string(Collocation::num_inequality) +
+          " limit rows)",
+      coll, Collocation::num_variables);
   md << "Cost of the derivatives alone (medians, at the initial guess; the seed's time was dominated by "
         "derivative evaluations, ours by the QP, so the whole-solve ratio above is smaller). Every method pays one "
         "function evaluation t_f and one pass W over the dense constraint Jacobians of the NLP interface; forward "

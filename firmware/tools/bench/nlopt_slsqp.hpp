@@ -1,12 +1,16 @@
 #pragma once
 // NLopt's SLSQP (Kraft's algorithm, the solver the seed's C++ implementation used) on any NLP of
 // the optim::SqpSolver interface, with the same analytic gradients: the baseline the in-house SQP
-// is measured against side by side. Benchmark-only; never part of the core.
+// is measured against side by side. Benchmark-only; never part of the core. NLopt has one-sided
+// rows only, so a two-sided row lower <= g <= upper becomes g - upper <= 0 and lower - g <= 0; an
+// absent (infinite) side becomes the constant row -1 <= 0.
 
+#include "optim/inequality_bounds.hpp"
 #include "optim/types.hpp"
 
 #include <nlopt.hpp>
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -25,6 +29,7 @@ public:
   static constexpr int nx = P::num_variables;
   static constexpr int ne = P::num_equality;
   static constexpr int ni = P::num_inequality;
+  static constexpr int rows = optim::HasInequalityBounds<P> ? 2 * ni : ni;  // one-sided rows for NLopt
   using X = optim::Vector<nx>;
 
   // Tolerances comparable to the in-house settings: relative change of f and x.
@@ -37,6 +42,7 @@ public:
     X lower;
     X upper;
     problem.bounds(lower, upper);
+    optim::inequality_bounds_of(problem, *g_lower_, *g_upper_);
     opt.set_lower_bounds(std::vector<double>(lower.data(), lower.data() + nx));
     opt.set_upper_bounds(std::vector<double>(upper.data(), upper.data() + nx));
     opt.set_min_objective(&NloptSlsqp::objective, this);
@@ -44,7 +50,7 @@ public:
       opt.add_equality_mconstraint(&NloptSlsqp::equality, this, std::vector<double>(ne, 1e-9));
     }
     if constexpr (ni > 0) {
-      opt.add_inequality_mconstraint(&NloptSlsqp::inequality, this, std::vector<double>(ni, 1e-9));
+      opt.add_inequality_mconstraint(&NloptSlsqp::inequality, this, std::vector<double>(rows, 1e-9));
     }
     opt.set_ftol_rel(ftol_rel);
     opt.set_xtol_rel(xtol_rel);
@@ -110,11 +116,26 @@ private:
   {
     auto* s = static_cast<NloptSlsqp*>(self);
     s->ensure(x, grad != nullptr);
-    Eigen::Map<optim::Vector<ni>> values(result);
-    values = *s->g_;
-    if (grad != nullptr) {
-      Eigen::Map<Eigen::Matrix<double, ni, nx, Eigen::RowMajor>> jac(grad);
-      jac = *s->dg_;
+    if constexpr (!optim::HasInequalityBounds<P>) {
+      Eigen::Map<optim::Vector<ni>> values(result);
+      values = *s->g_;
+      if (grad != nullptr) {
+        Eigen::Map<Eigen::Matrix<double, ni, nx, Eigen::RowMajor>> jac(grad);
+        jac = *s->dg_;
+      }
+    } else {
+      Eigen::Map<optim::Vector<rows>> values(result);
+      Eigen::Map<Eigen::Matrix<double, rows, nx, Eigen::RowMajor>> jac(grad);
+      for (int i = 0; i < ni; ++i) {
+        const double hi = (*s->g_upper_)(i);
+        const double lo = (*s->g_lower_)(i);
+        values(i) = std::isfinite(hi) ? (*s->g_)(i) - hi : -1.0;
+        values(ni + i) = std::isfinite(lo) ? lo - (*s->g_)(i) : -1.0;
+        if (grad != nullptr) {
+          jac.row(i) = s->dg_->row(i) * (std::isfinite(hi) ? 1.0 : 0.0);
+          jac.row(ni + i) = s->dg_->row(i) * (std::isfinite(lo) ? -1.0 : 0.0);
+        }
+      }
     }
   }
 
@@ -127,6 +148,8 @@ private:
   int evaluations_ = 0;
   std::unique_ptr<optim::Vector<ne>> c_ = std::make_unique<optim::Vector<ne>>();
   std::unique_ptr<optim::Vector<ni>> g_ = std::make_unique<optim::Vector<ni>>();
+  std::unique_ptr<optim::Vector<ni>> g_lower_ = std::make_unique<optim::Vector<ni>>();
+  std::unique_ptr<optim::Vector<ni>> g_upper_ = std::make_unique<optim::Vector<ni>>();
   std::unique_ptr<optim::Matrix<ne, nx>> dc_ = std::make_unique<optim::Matrix<ne, nx>>();
   std::unique_ptr<optim::Matrix<ni, nx>> dg_ = std::make_unique<optim::Matrix<ni, nx>>();
 };
