@@ -15,7 +15,6 @@
 // Ai d + (1 - delta) min(cl, 0) + max(cl, 0) >= 0, and delta^2 is penalised, so d = 0,
 // delta = 1 is always feasible.
 
-#include "optim/linalg/cholesky.hpp"
 #include "optim/linalg/dot.hpp"
 #include "optim/types.hpp"
 
@@ -53,34 +52,19 @@ class DualActiveSetQp {
 public:
   static constexpr int nv = n + 1;  // the variables d plus the elastic variable delta
 
-  // Factors H and keeps L^{-T}; false when H is not positive definite to working precision.
-  [[nodiscard]] bool set_hessian(const Matrix<n, n>& H)
-  {
-    // J_ is free between solves: it holds the factor L while J0_ = L^{-T} is formed.
-    auto L = J_.template topLeftCorner<n, n>();
-    L = H;
-    if (!linalg::cholesky_factor(L)) {
-      return false;
-    }
-    linalg::cholesky_inverse_transpose(L, J0_);
-    has_hessian_ = true;
-    return true;
-  }
-
   // Takes H through a factor of its inverse, J J^T = H^{-1}, J nonsingular but of any form
-  // (L^{-T} Q with Q orthogonal): what a quasi-Newton method updating J itself provides.
-  void set_inverse_factor(const Matrix<n, n>& J)
-  {
-    J0_ = J;
-    has_hessian_ = true;
-  }
+  // (L^{-T} from a Cholesky factor, or L^{-T} Q with Q orthogonal, as a quasi-Newton method
+  // updating J itself provides). By reference, like QpProblem's data: J must stay valid and
+  // unchanged while solve() runs; each solve starts from it.
+  void set_inverse_factor(const Matrix<n, n>& J) { inverse_factor_ = &J; }
+  void set_inverse_factor(const Matrix<n, n>&& J) = delete;  // a temporary would dangle
 
   // Forget the active set remembered for warm starts.
   void clear_warm_start() { warm_count_ = 0; }
 
   [[nodiscard]] QpStatus solve(const QpProblem<n, me, mi>& p, const QpOptions& options)
   {
-    if (!has_hessian_) {
+    if (inverse_factor_ == nullptr) {
       return QpStatus::not_positive_definite;
     }
     options_ = options;
@@ -236,7 +220,7 @@ private:
   QpStatus run(const QpProblem<n, me, mi>& p, bool warm)
   {
     // Unconstrained minimum x = -H^{-1} a = -J J^T a, with a = (g, 0).
-    J_.template topLeftCorner<n, n>() = J0_;
+    J_.template topLeftCorner<n, n>() = *inverse_factor_;
     J_.template bottomRows<1>().setZero();
     J_.template rightCols<1>().setZero();
     if (nva_ == nv) {
@@ -599,14 +583,13 @@ private:
   }
 
   QpOptions options_{};
-  bool has_hessian_ = false;
+  const Matrix<n, n>* inverse_factor_ = nullptr;
   int nva_ = n;
   int q_ = 0;
   int iterations_ = 0;
   bool warm_accepted_ = false;
   int warm_count_ = 0;
 
-  Matrix<n, n> J0_;
   Matrix<nv, nv> J_;
   Matrix<nv, nv> R_;
   Vector<nv> x_;

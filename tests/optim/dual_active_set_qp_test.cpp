@@ -1,6 +1,7 @@
 // Goldfarb-Idnani QP: KKT conditions on random strictly convex QPs, warm starts, infeasibility,
 // two-sided rows against the same rows split in two.
 
+#include "optim/linalg/cholesky.hpp"
 #include "optim/qp/dual_active_set_qp.hpp"
 
 #include <gtest/gtest.h>
@@ -36,6 +37,23 @@ private:
 constexpr int n = 8;
 constexpr int me = 2;
 constexpr int mi = 12;
+
+// The QP reads H through an inverse factor the caller owns and keeps alive: here L^{-T} of H's
+// Cholesky factor, kept beside the solver.
+template <typename Qp>
+struct InverseFactor {
+  static constexpr int size = Qp::nv - 1;
+  Matrix<size, size> J;
+  [[nodiscard]] bool set(Qp& qp, const Matrix<size, size>& H)
+  {
+    J = H;
+    if (!pkc::linalg::cholesky_inverse_transpose_in_place(J)) {
+      return false;
+    }
+    qp.set_inverse_factor(J);
+    return true;
+  }
+};
 
 struct RandomQp {
   Matrix<n, n> H;
@@ -125,7 +143,8 @@ TEST(DualActiveSetQp, SatisfiesKktConditionsOnRandomFeasibleProblems)
   for (std::uint64_t seed = 1; seed <= 50; ++seed) {
     const RandomQp qp = make_random_qp(seed);
     DualActiveSetQp<n, me, mi> solver;
-    ASSERT_TRUE(solver.set_hessian(qp.H));
+    InverseFactor<decltype(solver)> solver_factor;
+    ASSERT_TRUE(solver_factor.set(solver, qp.H));
     ASSERT_EQ(solver.solve(qp.view(), QpOptions{}), QpStatus::solved) << "seed " << seed;
     const Kkt k = kkt_residuals(qp, solver);
     EXPECT_LT(k.stationarity, kKktTolerance) << "seed " << seed;
@@ -143,7 +162,8 @@ TEST(DualActiveSetQp, InverseFactorOfAnyOrthogonalFormGivesTheSameSolution)
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     const RandomQp qp = make_random_qp(seed);
     DualActiveSetQp<n, me, mi> reference;
-    ASSERT_TRUE(reference.set_hessian(qp.H));
+    InverseFactor<decltype(reference)> reference_factor;
+    ASSERT_TRUE(reference_factor.set(reference, qp.H));
     ASSERT_EQ(reference.solve(qp.view(), QpOptions{}), QpStatus::solved);
     Matrix<n, n> L = qp.H;
     ASSERT_TRUE(pkc::linalg::cholesky_factor(L));
@@ -156,7 +176,8 @@ TEST(DualActiveSetQp, InverseFactorOfAnyOrthogonalFormGivesTheSameSolution)
     }
     const Matrix<n, n> Q = Matrix<n, n>::Identity() - 2.0 * v * v.transpose() / v.squaredNorm();
     DualActiveSetQp<n, me, mi> solver;
-    solver.set_inverse_factor(J * Q);
+    const Matrix<n, n> JQ = J * Q;
+    solver.set_inverse_factor(JQ);
     ASSERT_EQ(solver.solve(qp.view(), QpOptions{}), QpStatus::solved) << "seed " << seed;
     EXPECT_LT((solver.d() - reference.d()).lpNorm<Eigen::Infinity>(), kKktTolerance) << "seed " << seed;
     EXPECT_LT((solver.mu() - reference.mu()).lpNorm<Eigen::Infinity>(), kKktTolerance) << "seed " << seed;
@@ -169,7 +190,8 @@ TEST(DualActiveSetQp, WarmStartReachesTheColdSolutionInFewerChanges)
 {
   const RandomQp qp = make_random_qp(7);
   DualActiveSetQp<n, me, mi> solver;
-  ASSERT_TRUE(solver.set_hessian(qp.H));
+  InverseFactor<decltype(solver)> solver_factor;
+  ASSERT_TRUE(solver_factor.set(solver, qp.H));
   ASSERT_EQ(solver.solve(qp.view(), QpOptions{}), QpStatus::solved);
   const Vector<n> d_cold = solver.d();
   const int cold_iterations = solver.iterations();
@@ -187,7 +209,8 @@ TEST(DualActiveSetQp, UnconstrainedMinimumSolvesTheNewtonSystem)
 {
   const RandomQp qp = make_random_qp(3);
   DualActiveSetQp<n, 0, 0> solver;
-  ASSERT_TRUE(solver.set_hessian(qp.H));
+  InverseFactor<decltype(solver)> solver_factor;
+  ASSERT_TRUE(solver_factor.set(solver, qp.H));
   const Matrix<0, n> none;
   const Vector<0> empty;
   Vector<n> lower = Vector<n>::Constant(-inf);
@@ -196,12 +219,15 @@ TEST(DualActiveSetQp, UnconstrainedMinimumSolvesTheNewtonSystem)
   EXPECT_LT((qp.H * solver.d() + qp.g).lpNorm<Eigen::Infinity>(), 1e-12 * qp.g.lpNorm<Eigen::Infinity>() * 1e3);
 }
 
-TEST(DualActiveSetQp, RejectsHessianThatIsNotPositiveDefinite)
+TEST(DualActiveSetQp, RefusesToSolveWithoutAnInverseFactor)
 {
   DualActiveSetQp<2, 0, 0> solver;
-  Matrix<2, 2> H;
-  H << 1.0, 2.0, 2.0, 1.0;
-  EXPECT_FALSE(solver.set_hessian(H));
+  const Vector<2> g(1.0, 0.0);
+  const Matrix<0, 2> none;
+  const Vector<0> empty;
+  const Vector<2> lower = Vector<2>::Constant(-inf);
+  const Vector<2> upper = Vector<2>::Constant(inf);
+  EXPECT_EQ(solver.solve({g, none, empty, none, empty, lower, upper}, QpOptions{}), QpStatus::not_positive_definite);
 }
 
 // d1 >= 1 and d1 <= 0 as general rows.
@@ -226,7 +252,8 @@ TEST(DualActiveSetQp, ReportsInconsistentConstraintsAsInfeasible)
 {
   const InconsistentQp qp;
   DualActiveSetQp<2, 0, 2> solver;
-  ASSERT_TRUE(solver.set_hessian(qp.H));
+  InverseFactor<decltype(solver)> solver_factor;
+  ASSERT_TRUE(solver_factor.set(solver, qp.H));
   EXPECT_EQ(solver.solve(qp.view(), QpOptions{}), QpStatus::infeasible);
 }
 
@@ -236,7 +263,8 @@ TEST(DualActiveSetQp, ElasticModeSolvesInconsistentConstraintsWithFullRelaxation
   // for delta = 1, so the relaxed solution is d = 0, delta = 1.
   const InconsistentQp qp;
   DualActiveSetQp<2, 0, 2> solver;
-  ASSERT_TRUE(solver.set_hessian(qp.H));
+  InverseFactor<decltype(solver)> solver_factor;
+  ASSERT_TRUE(solver_factor.set(solver, qp.H));
   QpOptions elastic;
   elastic.elastic = true;
   ASSERT_EQ(solver.solve(qp.view(), elastic), QpStatus::solved);
@@ -259,7 +287,8 @@ TEST(DualActiveSetQp, ElasticModeRelaxesOnlyAsMuchAsNeeded)
   Vector<2> lower = Vector<2>::Constant(-inf);
   Vector<2> upper = Vector<2>::Constant(inf);
   DualActiveSetQp<2, 0, 2> solver;
-  ASSERT_TRUE(solver.set_hessian(H));
+  InverseFactor<decltype(solver)> solver_factor;
+  ASSERT_TRUE(solver_factor.set(solver, H));
   QpOptions elastic;
   elastic.elastic = true;
   ASSERT_EQ(solver.solve({g, Ae, ce, Ai, ci, lower, upper}, elastic), QpStatus::solved);
@@ -281,7 +310,8 @@ TEST(DualActiveSetQp, EqualityMultiplierHasTheCallersSign)
   Vector<2> lower = Vector<2>::Constant(-inf);
   Vector<2> upper = Vector<2>::Constant(inf);
   DualActiveSetQp<2, 1, 0> solver;
-  ASSERT_TRUE(solver.set_hessian(H));
+  InverseFactor<decltype(solver)> solver_factor;
+  ASSERT_TRUE(solver_factor.set(solver, H));
   ASSERT_EQ(solver.solve({g, Ae, ce, Ai, ci, lower, upper}, QpOptions{}), QpStatus::solved);
   EXPECT_NEAR(solver.d()(0), 1.0, 1e-14);
   EXPECT_NEAR(solver.lambda()(0), -2.0, 1e-14);
@@ -356,8 +386,10 @@ TEST(DualActiveSetQp, TwoSidedRowsGiveTheSolutionOfTheRowsSplitInTwo)
     const SplitQp reference_qp = split(qp);
     DualActiveSetQp<n, me, mi> solver;
     DualActiveSetQp<n, me, 2 * mi> reference;
-    ASSERT_TRUE(solver.set_hessian(qp.base.H));
-    ASSERT_TRUE(reference.set_hessian(qp.base.H));
+    InverseFactor<decltype(solver)> solver_factor;
+    ASSERT_TRUE(solver_factor.set(solver, qp.base.H));
+    InverseFactor<decltype(reference)> reference_factor;
+    ASSERT_TRUE(reference_factor.set(reference, qp.base.H));
     ASSERT_EQ(reference.solve(reference_qp.view(), QpOptions{}), QpStatus::solved) << "seed " << seed;
     ASSERT_EQ(solver.solve(qp.view(), QpOptions{}), QpStatus::solved) << "seed " << seed;
     EXPECT_LT((solver.d() - reference.d()).lpNorm<Eigen::Infinity>(), kKktTolerance) << "seed " << seed;
@@ -381,7 +413,8 @@ TEST(DualActiveSetQp, WarmStartDropsASideThatNoLongerExists)
 {
   TwoSidedQp qp = make_two_sided_qp(11);
   DualActiveSetQp<n, me, mi> solver;
-  ASSERT_TRUE(solver.set_hessian(qp.base.H));
+  InverseFactor<decltype(solver)> solver_factor;
+  ASSERT_TRUE(solver_factor.set(solver, qp.base.H));
   ASSERT_EQ(solver.solve(qp.view(), QpOptions{}), QpStatus::solved);
   int row = -1;
   for (int i = 0; i < mi && row < 0; ++i) {
@@ -390,7 +423,8 @@ TEST(DualActiveSetQp, WarmStartDropsASideThatNoLongerExists)
   ASSERT_GE(row, 0) << "the test needs an active lower side";
   qp.cl(row) = inf;
   DualActiveSetQp<n, me, mi> cold;
-  ASSERT_TRUE(cold.set_hessian(qp.base.H));
+  InverseFactor<decltype(cold)> cold_factor;
+  ASSERT_TRUE(cold_factor.set(cold, qp.base.H));
   ASSERT_EQ(cold.solve(qp.view(), QpOptions{}), QpStatus::solved);
   QpOptions warm;
   warm.warm_start = true;
@@ -414,7 +448,8 @@ TEST(DualActiveSetQp, ElasticModeRelaxesAViolatedLowerSide)
   Vector<2> lower = Vector<2>::Constant(-inf);
   Vector<2> upper = Vector<2>::Constant(inf);
   DualActiveSetQp<2, 0, 2> solver;
-  ASSERT_TRUE(solver.set_hessian(H));
+  InverseFactor<decltype(solver)> solver_factor;
+  ASSERT_TRUE(solver_factor.set(solver, H));
   EXPECT_EQ(solver.solve({g, Ae, ce, Ai, ci, lower, upper, &cl}, QpOptions{}), QpStatus::infeasible);
   QpOptions elastic;
   elastic.elastic = true;
