@@ -55,17 +55,20 @@ struct InverseFactor {
   }
 };
 
-struct RandomQp {
+// The data of a QP with `rows` one-sided inequality rows, and the solver's view of it.
+template <int rows>
+struct QpData {
   Matrix<n, n> H;
   Vector<n> g;
   Matrix<me, n> Ae;
   Vector<me> ce;
-  Matrix<mi, n> Ai;
-  Vector<mi> ci;
+  Matrix<rows, n> Ai;
+  Vector<rows> ci;
   Vector<n> lower;
   Vector<n> upper;
-  QpProblem<n, me, mi> view() const { return {g, Ae, ce, Ai, ci, lower, upper}; }
+  QpProblem<n, me, rows> view() const { return {g, Ae, ce, Ai, ci, lower, upper}; }
 };
+using RandomQp = QpData<mi>;
 
 // Constraints built around a random point d0 that satisfies them all, so the QP is feasible.
 RandomQp make_random_qp(std::uint64_t seed)
@@ -349,20 +352,10 @@ TwoSidedQp make_two_sided_qp(std::uint64_t seed)
   return qp;
 }
 
+using SplitQp = QpData<2 * mi>;
+
 // The same QP with every present side as its own row Ai d + ci <= 0 (a lower side as
 // -Ai d - cl <= 0); an absent side becomes the row 0 d - 1 <= 0.
-struct SplitQp {
-  Matrix<n, n> H;
-  Vector<n> g;
-  Matrix<me, n> Ae;
-  Vector<me> ce;
-  Matrix<2 * mi, n> Ai;
-  Vector<2 * mi> ci;
-  Vector<n> lower;
-  Vector<n> upper;
-  QpProblem<n, me, 2 * mi> view() const { return {g, Ae, ce, Ai, ci, lower, upper}; }
-};
-
 SplitQp split(const TwoSidedQp& qp)
 {
   SplitQp s{qp.base.H, qp.base.g, qp.base.Ae, qp.base.ce, {}, {}, qp.base.lower, qp.base.upper};
