@@ -297,6 +297,19 @@ TEST(DualActiveSetQp, ElasticModeRelaxesOnlyAsMuchAsNeeded)
   ASSERT_EQ(solver.solve({g, Ae, ce, Ai, ci, lower, upper}, elastic), QpStatus::solved);
   EXPECT_NEAR(solver.delta(), 0.5, 1e-12);
   EXPECT_NEAR(solver.d()(0), 1.0, 1e-12);
+
+  // The same with d1 >= 2 as the lower side of the row 2 <= d1 <= 3, relaxed to
+  // d1 >= 2 (1 - delta); its upper side holds at d = 0 and is kept.
+  Matrix<2, 2> Ai_range;
+  Ai_range << 1.0, 0.0, 1.0, 0.0;
+  const Vector<2> ci_range(-3.0, -1.0);
+  const Vector<2> cl_range(-2.0, inf);
+  const QpProblem<2, 0, 2> range{g, Ae, ce, Ai_range, ci_range, lower, upper, &cl_range};
+  EXPECT_EQ(solver.solve(range, QpOptions{}), QpStatus::infeasible);
+  ASSERT_EQ(solver.solve(range, elastic), QpStatus::solved);
+  EXPECT_NEAR(solver.delta(), 0.5, 1e-12);
+  EXPECT_NEAR(solver.d()(0), 1.0, 1e-12);
+  EXPECT_LT(solver.mu()(0), 0.0);
 }
 
 TEST(DualActiveSetQp, EqualityMultiplierHasTheCallersSign)
@@ -425,31 +438,5 @@ TEST(DualActiveSetQp, WarmStartDropsASideThatNoLongerExists)
   EXPECT_LT((solver.d() - cold.d()).lpNorm<Eigen::Infinity>(), 1e-12);
   EXPECT_GE(solver.mu()(row), 0.0);
 }
-
-TEST(DualActiveSetQp, ElasticModeRelaxesAViolatedLowerSide)
-{
-  // 2 <= d1 <= 3 as one row (lower side violated at d = 0, relaxed to d1 >= 2 (1 - delta)) and
-  // d1 <= 1 as another: the least relaxation is delta = 1/2 at d1 = 1, as for the one-sided rows.
-  Matrix<2, 2> H = Matrix<2, 2>::Identity();
-  Vector<2> g = Vector<2>::Zero();
-  Matrix<0, 2> Ae;
-  Vector<0> ce;
-  Matrix<2, 2> Ai;
-  Ai << 1.0, 0.0, 1.0, 0.0;
-  Vector<2> ci(-3.0, -1.0);
-  Vector<2> cl(-2.0, inf);
-  Vector<2> lower = Vector<2>::Constant(-inf);
-  Vector<2> upper = Vector<2>::Constant(inf);
-  DualActiveSetQp<2, 0, 2> solver;
-  InverseFactor<decltype(solver)> solver_factor;
-  ASSERT_TRUE(solver_factor.set(solver, H));
-  EXPECT_EQ(solver.solve({g, Ae, ce, Ai, ci, lower, upper, &cl}, QpOptions{}), QpStatus::infeasible);
-  QpOptions elastic;
-  elastic.elastic = true;
-  ASSERT_EQ(solver.solve({g, Ae, ce, Ai, ci, lower, upper, &cl}, elastic), QpStatus::solved);
-  EXPECT_NEAR(solver.delta(), 0.5, 1e-12);
-  EXPECT_NEAR(solver.d()(0), 1.0, 1e-12);
-}
-
 
 }  // namespace
