@@ -173,7 +173,7 @@ private:
     return all_finite(grad_f_) && all_finite(dc_) && all_finite(dg_);
   }
 
-  // Without the branch per entry of allFinite(), which shows on a 392 x 98 constraint Jacobian.
+  // Without the branch per entry of allFinite(), which shows on a large constraint Jacobian.
   template <int rows, int cols>
   static bool all_finite(const Matrix<rows, cols>& m)
   {

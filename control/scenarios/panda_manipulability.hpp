@@ -13,7 +13,8 @@ namespace pkc::scenarios::panda_manipulability {
 
 inline constexpr double duration = 6.0;
 // 15 nodes u_1..u_15 at h_PKC = 0.1 s, as in the reference implementation of benchmarks.md (u_1 fixed
-// by continuity, 98 free variables, 392 position and velocity rows).
+// by continuity, 98 free variables, its 392 one-sided position and velocity limits here as 196
+// two-sided rows).
 inline constexpr int horizon_nodes = 15;
 inline constexpr LimitRows limits{true, true, false};
 inline constexpr double asc_gain = 50.0;  // ASC u = k grad l_MM (scenarios.md)
