@@ -1,6 +1,7 @@
 #pragma once
 // Everything the differential IK and the objectives need at one configuration q, computed once:
-// frames, flange pose, J, dJ/dq, J#, N and (optionally) their derivatives. A workspace in the
+// frames, flange pose, J, J#, N and (optionally) dJ/dq, from which the derivatives of J# and N
+// follow applied to vectors (pseudo_inverse_action_derivative). A workspace in the
 // Pinocchio sense: sized by the model, filled in place, never allocates.
 
 #include "control/ik/pseudo_inverse.hpp"
@@ -24,8 +25,6 @@ struct ChainEvaluation {
   Eigen::Matrix<double, M, N> J;
   JacobianDerivatives<N, M> dJ;                     // filled with Derivatives::first_order
   PseudoInverse<N, M> pinv;
-  PerJoint<Eigen::Matrix<double, N, M>, N> dJ_pinv;  // filled with Derivatives::first_order
-  PerJoint<Eigen::Matrix<double, N, N>, N> dN;     // filled with Derivatives::first_order
 };
 
 template <int N, int M, int C>
@@ -40,9 +39,6 @@ PseudoInverseStatus evaluate_chain(const RobotModel<N, M, C>& model, const Eigen
   const PseudoInverseStatus status = compute_pseudo_inverse(eval.J, settings, eval.pinv);
   if (derivatives == Derivatives::first_order) {
     flange_jacobian_derivatives(model, eval.frames, eval.dJ);
-    if (status != PseudoInverseStatus::singular) {
-      pseudo_inverse_derivatives(eval.J, eval.dJ, settings, eval.pinv, eval.dJ_pinv, eval.dN);
-    }
   }
   return status;
 }

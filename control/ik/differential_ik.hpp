@@ -43,7 +43,7 @@ Eigen::Matrix<double, N, 1> velocity_ik(const ChainEvaluation<N, M>& eval, const
   return qd;
 }
 
-// Seed eq. (10a): df/dq_i = dJ#_i wd_eff + J# K de/dq_i + dN_i u; eq. (8): df/du = N.
+// Seed eq. (10a): df/dq_i = dJ#_i wd_eff + dN_i u + J# K de/dq_i; eq. (8): df/du = N.
 // The task-error term is analytic (quaternion propagation), not a forward difference as in the seed.
 template <int N, int M>
 void velocity_ik_derivatives(const ChainEvaluation<N, M>& eval, const TaskReference<M>& ref,
@@ -53,11 +53,8 @@ void velocity_ik_derivatives(const ChainEvaluation<N, M>& eval, const TaskRefere
   const Eigen::Matrix<double, M, 1> w_eff = effective_task_velocity(eval, ref, gains);
   Eigen::Matrix<double, M, N> de_dq;
   task_error_jacobian<N, M>(ref.pose, eval.pose, eval.J, de_dq);
-  df_dq.noalias() = gains.K * eval.pinv.J_pinv * de_dq;
-  for (int i = 0; i < N; ++i) {
-    df_dq.col(i).noalias() += eval.dJ_pinv[i] * w_eff;
-    df_dq.col(i).noalias() += eval.dN[i] * u;
-  }
+  pseudo_inverse_action_derivative(eval.J, eval.dJ, eval.pinv, w_eff, Eigen::Matrix<double, N, 1>(u), df_dq);
+  df_dq.noalias() += gains.K * eval.pinv.J_pinv * de_dq;
   df_du = eval.pinv.nullspace;
 }
 
@@ -112,11 +109,8 @@ void acceleration_ik_derivatives(const RobotModel<N, M, C>& model, const ChainEv
     da_dq.col(i) -= gains.Kd * dJ_qd;
     db_dqd.col(i) += dJ_qd;
   }
-  df_dq.noalias() = eval.pinv.J_pinv * da_dq;
-  for (int i = 0; i < N; ++i) {
-    df_dq.col(i).noalias() += eval.dJ_pinv[i] * a;
-    df_dq.col(i).noalias() += eval.dN[i] * v_null;
-  }
+  pseudo_inverse_action_derivative(eval.J, eval.dJ, eval.pinv, a, v_null, df_dq);
+  df_dq.noalias() += eval.pinv.J_pinv * da_dq;
   Eigen::Matrix<double, M, N> da_dqd = -gains.Kd * eval.J - db_dqd;
   df_dqd.noalias() = eval.pinv.J_pinv * da_dqd;
   df_dqd -= gains.k_null * eval.pinv.nullspace;

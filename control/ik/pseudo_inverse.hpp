@@ -1,6 +1,7 @@
 #pragma once
-// Jacobian pseudo-inverse J# = J^T (J J^T + lambda^2 I)^-1, nullspace projector N = I - J# J and
-// their analytic derivatives (seed eqs. 10b, 10c), plus the manipulability m = sqrt(det(J J^T)).
+// Jacobian pseudo-inverse J# = J^T (J J^T + lambda^2 I)^-1, nullspace projector N = I - J# J, the
+// derivative of their action J# r + N v on fixed vectors (seed eqs. 10b, 10c applied to r and v),
+// plus the manipulability m = sqrt(det(J J^T)).
 //
 // Damping (singularity-robust inverse, Nakamura & Hanafusa 1986): lambda^2 = lambda_max^2
 // (1 - (m / m_threshold)^2) while m < m_threshold, else 0. With m_threshold = 0 (the default)
@@ -32,6 +33,7 @@ struct PseudoInverse {
   Eigen::Matrix<double, M, N> gram_inv_J;        // (J J^T)^-1 J, undamped; gives dm/dq
   double manipulability = 0.0;
   double damping_sq = 0.0;
+  double damping_sq_slope = 0.0;                 // dlambda^2/dm while damping is active, else 0
   PseudoInverseStatus status = PseudoInverseStatus::singular;
 };
 
@@ -52,7 +54,9 @@ PseudoInverseStatus compute_pseudo_inverse(const Eigen::Matrix<double, M, N>& J,
   }
   const double m_ratio =
       settings.manipulability_threshold > 0.0 ? out.manipulability / settings.manipulability_threshold : 1.0;
-  out.damping_sq = m_ratio < 1.0 ? settings.max_damping_sq * (1.0 - m_ratio * m_ratio) : 0.0;
+  const bool damped = m_ratio < 1.0;
+  out.damping_sq = damped ? settings.max_damping_sq * (1.0 - m_ratio * m_ratio) : 0.0;
+  out.damping_sq_slope = damped ? -2.0 * settings.max_damping_sq * m_ratio / settings.manipulability_threshold : 0.0;
 
   out.gram_factor = gram;
   out.gram_factor.diagonal().array() += out.damping_sq;
@@ -81,35 +85,35 @@ Eigen::Matrix<double, N, 1> manipulability_gradient(const PseudoInverse<N, M>& p
   return g;
 }
 
-// Seed eq. (10b), generalised to the damped gram matrix A = J J^T + lambda^2(q) I:
-// dJ#/dq_i = dJ_i^T A^-1 - J# (dJ_i J^T + J dJ_i^T + dlambda^2/dq_i I) A^-1; and eq. (10c).
+// d/dq_i (J# r + N v) for fixed r and v: N dJ_i^T y - J# (dJ_i s + dlambda^2/dq_i y), with
+// y = A^-1 (r - J v), s = J# r + N v and the damped gram matrix A = J J^T + lambda^2(q) I. It
+// follows from seed eqs. (10b), (10c), dJ#_i = dJ_i^T A^-1 - J# (dJ_i J^T + J dJ_i^T
+// + dlambda^2/dq_i I) A^-1 and dN_i = -dJ#_i J - J# dJ_i, with J^T y = J# (r - J v). Applied to the
+// vectors instead of forming every dJ#_i and dN_i: O(N^3 + M N^2) instead of O(M N^3).
 template <int N, int M>
-void pseudo_inverse_derivatives(const Eigen::Matrix<double, M, N>& J, const PerJoint<Eigen::Matrix<double, M, N>, N>& dJ,
-                                const PseudoInverseSettings& settings, const PseudoInverse<N, M>& p,
-                                PerJoint<Eigen::Matrix<double, N, M>, N>& dJ_pinv,
-                                PerJoint<Eigen::Matrix<double, N, N>, N>& dN)
+void pseudo_inverse_action_derivative(const Eigen::Matrix<double, M, N>& J,
+                                      const PerJoint<Eigen::Matrix<double, M, N>, N>& dJ, const PseudoInverse<N, M>& p,
+                                      const Eigen::Matrix<double, M, 1>& r, const Eigen::Matrix<double, N, 1>& v,
+                                      Eigen::Matrix<double, N, N>& d_action)
 {
-  double d_damping_factor = 0.0;  // dlambda^2/dq_i = d_damping_factor * dm/dq_i
-  if (p.damping_sq > 0.0) {
-    const double m0 = settings.manipulability_threshold;
-    d_damping_factor = -2.0 * settings.max_damping_sq * p.manipulability / (m0 * m0);
-  }
+  Eigen::Matrix<double, M, 1> y = r;
+  y.noalias() -= J * v;
+  linalg::cholesky_solve_in_place(p.gram_factor, y);
+  Eigen::Matrix<double, N, 1> s;
+  s.noalias() = p.J_pinv * r;
+  s.noalias() += p.nullspace * v;
+  Eigen::Matrix<double, N, N> dJt_y;
+  Eigen::Matrix<double, M, N> dJ_s;
   for (int i = 0; i < N; ++i) {
-    Eigen::Matrix<double, M, M> dA;
-    dA.noalias() = dJ[i] * J.transpose();
-    dA += dA.transpose().eval();
-    if (d_damping_factor != 0.0) {
+    dJt_y.col(i).noalias() = dJ[i].transpose() * y;
+    dJ_s.col(i).noalias() = dJ[i] * s;
+    if (p.damping_sq_slope != 0.0) {
       const double dm = p.manipulability * p.gram_inv_J.cwiseProduct(dJ[i]).sum();
-      dA.diagonal().array() += d_damping_factor * dm;
+      dJ_s.col(i) += (p.damping_sq_slope * dm) * y;
     }
-    // B = dJ_i^T - J# dA, then dJ#_i = B A^-1 (A symmetric: solve A X = B^T, take X^T).
-    Eigen::Matrix<double, M, N> Bt = dJ[i];
-    Bt.noalias() -= dA.transpose() * p.J_pinv.transpose();
-    linalg::cholesky_solve_in_place(p.gram_factor, Bt);
-    dJ_pinv[i] = Bt.transpose();
-    dN[i].noalias() = -dJ_pinv[i] * J;
-    dN[i].noalias() -= p.J_pinv * dJ[i];
   }
+  d_action.noalias() = p.nullspace * dJt_y;
+  d_action.noalias() -= p.J_pinv * dJ_s;
 }
 
 }  // namespace pkc

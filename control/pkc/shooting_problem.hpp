@@ -5,8 +5,8 @@
 // acceleration level (eqs. 17b, 17c). Gradients are analytic: forward sensitivities (eqs. 13–17)
 // swept one control u_j at a time, exploiting that dq_k/du_j = 0 for j >= k (lower
 // block-triangular), so that only one block column of sensitivities is ever stored and each
-// entry of the limit Jacobian is written once; or, for the objective alone, one adjoint
-// (reverse) sweep.
+// entry of the limit Jacobian is written once; and, for the objective, one adjoint (reverse)
+// sweep (the default on velocity level) or the same forward sensitivities.
 //
 // The class is an NLP for optim::SqpSolver: its two-sided inequality rows lower <= g(x) <= upper
 // are the joint limits (3d) selected by `Limits`, one row per joint and node. With `FixFirst` the
@@ -375,7 +375,7 @@ private:
   Objective objective_;
   PkcSettings settings_;
   Horizon horizon_;
-  ObjectiveGradient gradient_method_ = ObjectiveGradient::forward_sensitivity;
+  ObjectiveGradient gradient_method_ = ObjectiveGradient::adjoint;
 
   ChainEvaluation<N, M> eval_;
   Nodes<Vec> q_{};

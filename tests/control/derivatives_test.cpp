@@ -167,43 +167,30 @@ TYPED_TEST(Derivatives, TaskErrorJacobianMatchesFiniteDifferences)
   }
 }
 
-TYPED_TEST(Derivatives, PseudoInverseAndNullspaceDerivativesMatchFiniteDifferences)
+TYPED_TEST(Derivatives, PseudoInverseActionDerivativeMatchesFiniteDifferences)
 {
   using T = TestFixture;
   constexpr int N = T::Dof;
+  constexpr int M = T::TaskDim;
   // Undamped, and damped with a threshold above every sampled manipulability.
   const PseudoInverseSettings settings[2] = {{}, {10.0, 1e-2}};
   for (int variant = 0; variant < 2; ++variant) {
     const std::string tag = variant == 0 ? "" : " (damped)";
     for (int s = 0; s < kSamples; ++s) {
       const auto q = test::random_configuration(T::model, this->rng, TypeParam::min_manipulability);
+      const auto r = test::random_vector<M>(this->rng, 1.0);
+      const auto v = test::random_vector<N>(this->rng, 1.0);
       const auto e = this->eval_at(q, settings[variant]);
       ASSERT_EQ(e.pinv.status, variant == 0 ? PseudoInverseStatus::ok : PseudoInverseStatus::damped);
-      // Normalised over the whole tensor dX/dq: single slices dN/dq_k can be tiny while the
-      // difference quotient's round-off is set by |X| itself.
-      double diff_pinv = 0.0;
-      double scale_pinv = kFloor;
-      double diff_null = 0.0;
-      double scale_null = kFloor;
-      for (int k = 0; k < N; ++k) {
-        typename T::JointVector qp = q;
-        typename T::JointVector qm = q;
-        qp(k) += test::kGradientCheckStep;
-        qm(k) -= test::kGradientCheckStep;
-        const auto ep = this->eval_at(qp, settings[variant]);
-        const auto em = this->eval_at(qm, settings[variant]);
-        const double h2 = 2 * test::kGradientCheckStep;
-        const auto num_pinv = ((ep.pinv.J_pinv - em.pinv.J_pinv) / h2).eval();
-        const auto num_null = ((ep.pinv.nullspace - em.pinv.nullspace) / h2).eval();
-        diff_pinv = std::max(diff_pinv, (e.dJ_pinv[k] - num_pinv).template lpNorm<Eigen::Infinity>());
-        scale_pinv = std::max(scale_pinv, num_pinv.template lpNorm<Eigen::Infinity>());
-        diff_null = std::max(diff_null, (e.dN[k] - num_null).template lpNorm<Eigen::Infinity>());
-        scale_null = std::max(scale_null, num_null.template lpNorm<Eigen::Infinity>());
-      }
-      const double worst_pinv = diff_pinv / scale_pinv;
-      const double worst_null = diff_null / scale_null;
-      this->check("dJ#/dq (eq. 10b)" + tag, worst_pinv);
-      this->check("dN/dq (eq. 10c)" + tag, worst_null);
+      Eigen::Matrix<double, N, N> d_action;
+      pseudo_inverse_action_derivative(e.J, e.dJ, e.pinv, r, v, d_action);
+      const auto numeric = test::central_difference_jacobian<N, N>(
+          [&](const typename T::JointVector& x, typename T::JointVector& out) {
+            const auto ex = this->eval_at(x, settings[variant]);
+            out = ex.pinv.J_pinv * r + ex.pinv.nullspace * v;
+          },
+          q);
+      this->check("d(J# r + N v)/dq (eqs. 10b, 10c)" + tag, test::relative_error(d_action, numeric, kFloor));
     }
   }
 }

@@ -40,6 +40,7 @@ void check_derivatives(Problem& p, std::uint64_t seed)
   auto g = std::make_unique<optim::Vector<ni>>();
   auto dg = std::make_unique<optim::Matrix<ni, nx>>();
   X grad;
+  p.set_objective_gradient(ObjectiveGradient::forward_sensitivity);
   ASSERT_TRUE(p.evaluate_functions(x, f, c, *g));
   ASSERT_TRUE(p.evaluate_gradients(x, grad, dc, *dg));
 
@@ -71,7 +72,6 @@ void check_derivatives(Problem& p, std::uint64_t seed)
     ASSERT_TRUE(p.evaluate_functions(x, f, c, *g));
     ASSERT_TRUE(p.evaluate_gradients(x, grad_adjoint, dc, *dg));
     EXPECT_LT((grad_adjoint - grad).template lpNorm<Eigen::Infinity>(), 1e-12 * std::max(1.0, grad.norm()));
-    p.set_objective_gradient(ObjectiveGradient::forward_sensitivity);
   }
 }
 
