@@ -53,7 +53,7 @@ void velocity_ik_derivatives(const ChainEvaluation<N, M>& eval, const TaskRefere
   const Eigen::Matrix<double, M, 1> w_eff = effective_task_velocity(eval, ref, gains);
   Eigen::Matrix<double, M, N> de_dq;
   task_error_jacobian<N, M>(ref.pose, eval.pose, eval.J, de_dq);
-  pseudo_inverse_action_derivative(eval.J, eval.dJ, eval.pinv, w_eff, Eigen::Matrix<double, N, 1>(u), df_dq);
+  pseudo_inverse_action_derivative(eval.J, eval.dJ, eval.pinv, w_eff, u, df_dq);
   df_dq.noalias() += gains.K * eval.pinv.J_pinv * de_dq;
   df_du = eval.pinv.nullspace;
 }

@@ -107,10 +107,9 @@ void pseudo_inverse_action_derivative(const Eigen::Matrix<double, M, N>& J,
   for (int i = 0; i < N; ++i) {
     dJt_y.col(i).noalias() = dJ[i].transpose() * y;
     dJ_s.col(i).noalias() = dJ[i] * s;
-    if (p.damping_sq_slope != 0.0) {
-      const double dm = p.manipulability * p.gram_inv_J.cwiseProduct(dJ[i]).sum();
-      dJ_s.col(i) += (p.damping_sq_slope * dm) * y;
-    }
+  }
+  if (p.damping_sq_slope != 0.0) {
+    dJ_s.noalias() += y * (p.damping_sq_slope * manipulability_gradient(p, dJ)).transpose();
   }
   d_action.noalias() = p.nullspace * dJt_y;
   d_action.noalias() -= p.J_pinv * dJ_s;
