@@ -8,6 +8,9 @@
 //   dz_j/dq_k = z_k x z_j           if k <= j, else 0
 //   dr_j/dq_k = z_k x r_j           if k <= j, else z_k x r_k
 // and J_j = [z_j x r_j ; z_j] (position-only tasks keep the x, y rows of the first block).
+// For k <= j both z_j and r_j turn with joint k, and so does their cross product:
+//   dJ_j/dq_k = [z_k x (z_j x r_j) ; z_k x z_j]   if k <= j,   [z_j x (z_k x r_k) ; 0] else,
+// one cross product per entry of the linear block (Jacobi's identity on the rules above).
 
 #include "control/kinematics/forward_kinematics.hpp"
 
@@ -81,10 +84,17 @@ void flange_jacobian_derivatives(const RobotModel<N, M, C>&, const FrameKinemati
                                  JacobianDerivatives<N, M>& dJ)
 {
   const detail::ChainGeometry<N> g(frames);
+  std::array<Eigen::Vector3d, N> linear;  // z_j x r_j
+  for (int j = 0; j < N; ++j) {
+    linear[j] = g.z[j].cross(g.r[j]);
+  }
   for (int k = 0; k < N; ++k) {
     for (int j = 0; j < N; ++j) {
-      const Eigen::Vector3d dz = g.dz(k, j);
-      detail::set_task_column<M>(dz.cross(g.r[j]) + g.z[j].cross(g.dr(k, j)), dz, dJ[k].col(j));
+      if (k <= j) {
+        detail::set_task_column<M>(g.z[k].cross(linear[j]), g.dz(k, j), dJ[k].col(j));
+      } else {
+        detail::set_task_column<M>(g.z[j].cross(linear[k]), Eigen::Vector3d::Zero(), dJ[k].col(j));
+      }
     }
   }
 }
