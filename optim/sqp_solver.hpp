@@ -21,8 +21,11 @@
 //   bool evaluate_gradients(const Vector<nx>& x, Vector<nx>& grad_f, Matrix<ne, nx>& dc,
 //                           Matrix<ni, nx>& dg);
 // evaluate_gradients is only called right after evaluate_functions at the same x; false from
-// either means the point could not be evaluated.
+// either means the point could not be evaluated. Where both are needed at one point (the start
+// and the trials of the Wolfe line search) a problem's evaluate_functions_and_gradients is
+// called instead, if it has one (combined_evaluation.hpp).
 
+#include "optim/combined_evaluation.hpp"
 #include "optim/inequality_bounds.hpp"
 #include "optim/linalg/all_finite.hpp"
 #include "optim/linalg/cholesky.hpp"
@@ -130,13 +133,9 @@ private:
     }
     limited_memory_ = unconstrained_ && settings_.limited_memory_history > 0;
     project(x0, x_);
-    const Evaluation e = evaluate(problem, x_, f_, c_, g_);
+    const Evaluation e = evaluate_with_gradients(problem, x_, f_, c_, g_, grad_f_);
     if (e != Evaluation::ok) {
       status_ = e == Evaluation::budget ? SolveStatus::budget_reached : SolveStatus::non_finite;
-      return;
-    }
-    if (!evaluate_derivatives(problem)) {
-      status_ = SolveStatus::non_finite;
       return;
     }
     record_if_best();
@@ -162,6 +161,35 @@ private:
       return Evaluation::failed;
     }
     return Evaluation::ok;
+  }
+
+  // Functions and derivatives at x, the derivatives into grad and the Jacobian members.
+  Evaluation evaluate_with_gradients(P& problem, const Vector<nx>& x, double& f, Vector<ne>& c, Vector<ni>& g,
+                                     Vector<nx>& grad)
+  {
+    if constexpr (HasCombinedEvaluation<P>) {
+      if (report_.function_evaluations >= settings_.max_evaluations) {
+        return Evaluation::budget;
+      }
+      ++report_.function_evaluations;
+      ++report_.gradient_evaluations;
+      if (!problem.evaluate_functions_and_gradients(x, f, c, g, grad, dc_, dg_)) {
+        return Evaluation::failed;
+      }
+      if (!std::isfinite(f) || !all_finite(c) || !all_finite(g)) {
+        return Evaluation::failed;
+      }
+    } else {
+      const Evaluation e = evaluate(problem, x, f, c, g);
+      if (e != Evaluation::ok) {
+        return e;
+      }
+      ++report_.gradient_evaluations;
+      if (!problem.evaluate_gradients(x, grad, dc_, dg_)) {
+        return Evaluation::failed;
+      }
+    }
+    return all_finite(grad) && all_finite(dc_) && all_finite(dg_) ? Evaluation::ok : Evaluation::failed;
   }
 
   bool evaluate_derivatives(P& problem)
@@ -587,13 +615,9 @@ private:
     for (int j = 0; j < nx; ++j) {
       x_trial_(j) = x_previous_(j) + alpha * d_(j);
     }
-    const Evaluation e = evaluate(problem, x_trial_, f_trial_, c_trial_, g_trial_);
+    const Evaluation e = evaluate_with_gradients(problem, x_trial_, f_trial_, c_trial_, g_trial_, grad_trial_);
     if (e != Evaluation::ok) {
       return e;
-    }
-    ++report_.gradient_evaluations;
-    if (!problem.evaluate_gradients(x_trial_, grad_trial_, dc_, dg_) || !grad_trial_.allFinite()) {
-      return Evaluation::failed;
     }
     phi = f_trial_;
     slope = grad_trial_.dot(d_);

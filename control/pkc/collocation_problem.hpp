@@ -169,12 +169,7 @@ public:
     if (!evaluate_nodes(x, Derivatives::none)) {
       return false;
     }
-    f = 0.0;  // seed eq. (4a)
-    for (int k = 0; k < horizon_.node_count; ++k) {
-      f += horizon_.weight(k) * l_[at(k)];
-    }
-    fill_defects(x, c);
-    fill_limit_values(g);
+    fill_functions(x, f, c, g);
     return true;
   }
 
@@ -184,6 +179,46 @@ public:
     if (!evaluate_nodes(x, Derivatives::first_order)) {
       return false;
     }
+    differentiate(grad_f, dc, dg);
+    return true;
+  }
+
+  // The node evaluation with derivatives holds the same values as the one without, so the
+  // functions come at the price of their sums.
+  bool evaluate_functions_and_gradients(const X& x, double& f, optim::Vector<num_equality>& c,
+                                        optim::Vector<num_inequality>& g, X& grad_f,
+                                        optim::Matrix<num_equality, num_variables>& dc,
+                                        optim::Matrix<num_inequality, num_variables>& dg)
+  {
+    if (!evaluate_nodes(x, Derivatives::first_order)) {
+      return false;
+    }
+    fill_functions(x, f, c, g);
+    differentiate(grad_f, dc, dg);
+    return true;
+  }
+
+private:
+  template <typename T>
+  using Nodes = std::array<T, static_cast<std::size_t>(K)>;
+  static constexpr auto at(int k) { return static_cast<std::size_t>(k); }
+  static constexpr int u_col(int k) { return (k - first_free) * N; }
+  static constexpr int q_col(int k) { return q_offset + (k - 1) * N; }
+  static constexpr int qd_col(int k) { return qd_offset + (k - 1) * N; }
+
+  void fill_functions(const X& x, double& f, optim::Vector<num_equality>& c, optim::Vector<num_inequality>& g) const
+  {
+    f = 0.0;  // seed eq. (4a)
+    for (int k = 0; k < horizon_.node_count; ++k) {
+      f += horizon_.weight(k) * l_[at(k)];
+    }
+    fill_defects(x, c);
+    fill_limit_values(g);
+  }
+
+  void differentiate(X& grad_f, optim::Matrix<num_equality, num_variables>& dc,
+                     optim::Matrix<num_inequality, num_variables>& dg) const
+  {
     // Seed eqs. (6a, 6b): node k's cost depends on (u_k, q_k) only.
     grad_f.setZero();
     for (int k = 0; k < horizon_.node_count; ++k) {
@@ -197,16 +232,7 @@ public:
     }
     fill_defect_jacobian(dc);
     fill_limit_jacobian(dg);
-    return true;
   }
-
-private:
-  template <typename T>
-  using Nodes = std::array<T, static_cast<std::size_t>(K)>;
-  static constexpr auto at(int k) { return static_cast<std::size_t>(k); }
-  static constexpr int u_col(int k) { return (k - first_free) * N; }
-  static constexpr int q_col(int k) { return q_offset + (k - 1) * N; }
-  static constexpr int qd_col(int k) { return qd_offset + (k - 1) * N; }
 
   // f_IK, the stage cost and, with derivatives, A_k = df/dq, Aqd_k = df/dqd, B_k = df/du = N_k
   // and the cost gradients at every active node.

@@ -4,9 +4,10 @@
 // differential IK, forward Euler on velocity level (seed eq. 12) or the explicit Newmark scheme on
 // acceleration level (eqs. 17b, 17c). Gradients are analytic: forward sensitivities (eqs. 13–17)
 // swept one control u_j at a time, exploiting that dq_k/du_j = 0 for j >= k (lower
-// block-triangular), so that only one block column of sensitivities is ever stored and each
-// entry of the limit Jacobian is written once; and, for the objective, one adjoint (reverse)
-// sweep (the default on velocity level) or the same forward sensitivities.
+// block-triangular): the sensitivities of one control are carried from node to node and go
+// straight into its block column of the limit Jacobian, each entry written once, none stored;
+// and, for the objective, one adjoint (reverse) sweep (the default on velocity level) or the
+// same forward sensitivities.
 //
 // The class is an NLP for optim::SqpSolver: its two-sided inequality rows lower <= g(x) <= upper
 // are the joint limits (3d) selected by `Limits`, one row per joint and node. With `FixFirst` the
@@ -115,19 +116,23 @@ public:
     if (!rollout(x, Derivatives::first_order)) {
       return false;
     }
-    const bool adjoint = gradient_method_ == ObjectiveGradient::adjoint && velocity_level;
-    if (adjoint) {
-      adjoint_gradient(grad_f);
+    differentiate(grad_f, dg);
+    return true;
+  }
+
+  // The rollout with derivatives simulates the same trajectory as the one without (the values
+  // are bit-identical), so the functions come at the price of their sums.
+  bool evaluate_functions_and_gradients(const X& x, double& f, optim::Vector<num_equality>&,
+                                        optim::Vector<num_inequality>& g, X& grad_f,
+                                        optim::Matrix<num_equality, num_variables>&,
+                                        optim::Matrix<num_inequality, num_variables>& dg)
+  {
+    if (!rollout(x, Derivatives::first_order)) {
+      return false;
     }
-    if (num_inequality > 0 || !adjoint) {
-      for (int j = first_free; j < K; ++j) {
-        propagate_sensitivities(j);
-        if (!adjoint) {
-          sensitivity_gradient(j, grad_f);
-        }
-        fill_limit_jacobian(j, dg);
-      }
-    }
+    f = objective_value();
+    fill_limit_values(g);
+    differentiate(grad_f, dg);
     return true;
   }
 
@@ -140,6 +145,21 @@ private:
   template <typename T>
   using Nodes = std::array<T, static_cast<std::size_t>(K)>;
   static constexpr auto at(int k) { return static_cast<std::size_t>(k); }
+
+  // grad f and the limit Jacobian from the derivatives of the last rollout.
+  void differentiate(X& grad_f, optim::Matrix<num_inequality, num_variables>& dg)
+  {
+    const bool adjoint = gradient_method_ == ObjectiveGradient::adjoint && velocity_level;
+    if (adjoint) {
+      adjoint_gradient(grad_f);
+    }
+    if (num_inequality > 0 || !adjoint) {
+      for (int j = first_free; j < K; ++j) {
+        zero_independent_rows(j, dg);
+        sweep_sensitivities(j, adjoint ? nullptr : &grad_f, dg);
+      }
+    }
+  }
 
   // Simulates the horizon; with derivatives, also the local Jacobians A_k = df/dq (A_qd on
   // acceleration level), B_k = df/du = N_k and the cost gradients.
@@ -194,49 +214,6 @@ private:
     return true;
   }
 
-  // Seed eqs. (14) and (17) for one control u_j: S_q[k] = dq_k/du_j, S_qd[k] = dqd_k/du_j (the
-  // joint velocity on velocity level), S_qdd[k] = dqdd_k/du_j (acceleration level). They are zero
-  // up to node j (q_j does not depend on u_j); from there the recursion overwrites them up to the
-  // last active node. Readers look back at most two nodes before j (the central-difference
-  // acceleration at node j - 1 reads S_qd[j - 2]), so only that window is cleared.
-  void propagate_sensitivities(int j)
-  {
-    const double h = horizon_.h;
-    const int n_nodes = horizon_.node_count;
-    for (int k = j >= 2 ? j - 2 : 0; k <= j && k < K; ++k) {
-      Sq_[at(k)].setZero();
-      Sqd_[at(k)].setZero();
-      if constexpr (!velocity_level) {
-        Sqdd_[at(k)].setZero();
-      }
-    }
-    for (int k = j; k < n_nodes; ++k) {
-      const Mat& Sq = Sq_[at(k)];
-      if constexpr (velocity_level) {
-        Mat& Sqd = Sqd_[at(k)];
-        Sqd.noalias() = A_[at(k)] * Sq;
-        if (k == j) {
-          Sqd += B_[at(k)];
-        }
-        if (k + 1 < K) {
-          Sq_[at(k + 1)] = Sq + h * Sqd;
-        }
-      } else {
-        const Mat& Sqd = Sqd_[at(k)];
-        Mat& Sqdd = Sqdd_[at(k)];
-        Sqdd.noalias() = A_[at(k)] * Sq;
-        Sqdd.noalias() += Aqd_[at(k)] * Sqd;
-        if (k == j) {
-          Sqdd += B_[at(k)];
-        }
-        if (k + 1 < K) {
-          Sqd_[at(k + 1)] = Sqd + h * Sqdd;
-          Sq_[at(k + 1)] = Sq + h * Sqd + (0.5 * h * h) * Sqdd;
-        }
-      }
-    }
-  }
-
   [[nodiscard]] double objective_value() const
   {
     double f = 0.0;  // seed eq. (4a)
@@ -244,20 +221,6 @@ private:
       f += horizon_.weight(k) * l_[at(k)];
     }
     return f;
-  }
-
-  // Seed eq. (16) for the block of u_j, summed with the trapezoidal weights of (4a).
-  void sensitivity_gradient(int j, X& grad) const
-  {
-    auto g = grad.template segment<N>((j - first_free) * N);
-    if (j >= horizon_.node_count) {
-      g.setZero();
-      return;
-    }
-    g = horizon_.weight(j) * lu_[at(j)];
-    for (int k = j + 1; k < horizon_.node_count; ++k) {
-      g.noalias() += horizon_.weight(k) * Sq_[at(k)].transpose() * lq_[at(k)];
-    }
   }
 
   // Reverse sweep of the Euler recursion (velocity level): p_k = w_k l_q,k + (I + h A_k)^T p_{k+1},
@@ -319,55 +282,134 @@ private:
     }
   }
 
-  // The limit rows of `count` consecutive nodes that do not depend on the control in `col`: one
-  // contiguous run per column of the column-major Jacobian.
-  template <typename D>
-  static void zero_rows(D& dg, int row, int col, int count)
+  // The limit rows of one kind: nodes first..first + count - 1 from row `row`, of which those
+  // from node `dependent` on depend on the control of the sweep.
+  struct RowKind {
+    int row;
+    int first;
+    int count;
+    int dependent;
+  };
+
+  // Per limit kind for u_j: position rows depend on it from node j + 1 on; velocity rows from j
+  // (velocity level: qd_j = f(q_j, u_j)) or j + 1 (acceleration level); acceleration rows from
+  // j - 1 (central differences of the velocities) or j.
+  [[nodiscard]] static constexpr std::array<RowKind, 3> row_kinds(int j)
   {
-    if (count > 0) {
-      dg.template middleCols<N>(col).middleRows(row, N * count).setZero();
-    }
+    return {RowKind{0, 1, position_nodes, j + 1},
+            RowKind{N * position_nodes, velocity_first_node, velocity_nodes, velocity_level ? j : j + 1},
+            RowKind{N * (position_nodes + velocity_nodes), acceleration_first_node, acceleration_nodes,
+                    velocity_level ? j - 1 : j}};
   }
 
-  [[nodiscard]] Mat acceleration_sensitivity(int k) const
-  {
-    if constexpr (!velocity_level) {
-      return Sqdd_[at(k)];
-    }
-    const int last = horizon_.node_count - 1;
-    const double inv_h = 1.0 / horizon_.h;
-    if (k == 0) {
-      return (Sqd_[1] - Sqd_[0]) * inv_h;
-    }
-    if (k == last) {
-      return (Sqd_[at(k)] - Sqd_[at(k - 1)]) * inv_h;
-    }
-    return (Sqd_[at(k + 1)] - Sqd_[at(k - 1)]) * (0.5 * inv_h);
-  }
-
-  // Block column of u_j, every row written: per limit kind, a run of zeros for the nodes before
-  // the first that depends on u_j, the sensitivities of the sweep up to the last active node,
-  // and zeros for the inactive nodes beyond.
-  void fill_limit_jacobian(int j, optim::Matrix<num_inequality, num_variables>& dg) const
+  // The rows of u_j's block column the sweep does not write: per kind, one contiguous run of the
+  // column-major Jacobian for the nodes before the first that depends on u_j and one for the
+  // inactive nodes beyond node_count; all of them for a control of an inactive node.
+  void zero_independent_rows(int j, optim::Matrix<num_inequality, num_variables>& dg) const
   {
     if constexpr (num_inequality > 0) {
       const int col = (j - first_free) * N;
-      const int n_nodes = horizon_.node_count;
-      int row = 0;
-      // Nodes first..first + count - 1 of one kind; rows from node `dependent` on depend on u_j.
-      const auto kind = [&](int first, int count, int dependent, const auto& sensitivity) {
-        const int last = std::min(first + count, n_nodes);  // one past the last active node
-        const int begin = std::clamp(dependent, first, std::max(first, last));
-        zero_rows(dg, row, col, begin - first);
-        for (int k = begin; k < last; ++k) {
-          dg.template block<N, N>(row + N * (k - first), col) = sensitivity(k);
+      if (j >= horizon_.node_count) {
+        dg.template middleCols<N>(col).setZero();
+        return;
+      }
+      const auto zero = [&](int row, int count) {
+        if (count > 0) {
+          dg.template middleCols<N>(col).middleRows(row, N * count).setZero();
         }
-        zero_rows(dg, row + N * (std::max(begin, last) - first), col, first + count - std::max(begin, last));
-        row += N * count;
       };
-      kind(1, position_nodes, j + 1, [&](int k) -> const Mat& { return Sq_[at(k)]; });
-      kind(velocity_first_node, velocity_nodes, j, [&](int k) -> const Mat& { return Sqd_[at(k)]; });
-      kind(acceleration_first_node, acceleration_nodes, j - 1, [&](int k) { return acceleration_sensitivity(k); });
+      for (const RowKind& kind : row_kinds(j)) {
+        const int end = kind.first + kind.count;
+        const int begin = std::clamp(kind.dependent, kind.first, end);
+        const int active_end = std::max(begin, std::clamp(horizon_.node_count, kind.first, end));
+        zero(kind.row, begin - kind.first);
+        zero(kind.row + N * (active_end - kind.first), end - active_end);
+      }
+    }
+  }
+
+  // Seed eqs. (14) and (17) for one control u_j: S_q = dq_k/du_j, S_qd = dqd_k/du_j (the joint
+  // velocity on velocity level) and S_qdd = dqdd_k/du_j (acceleration level), zero up to node j,
+  // carried from node to node in locals and written straight into the limit rows (3d), so that
+  // no block column is stored and read back. With grad, also seed eq. (16) for u_j's block of
+  // grad f, summed with the trapezoidal weights of (4a).
+  [[gnu::flatten]] void sweep_sensitivities(int j, X* grad, optim::Matrix<num_inequality, num_variables>& dg) const
+  {
+    const double h = horizon_.h;
+    const int n_nodes = horizon_.node_count;
+    const int col = (j - first_free) * N;
+    if (j >= n_nodes) {
+      if (grad != nullptr) {
+        grad->template segment<N>(col).setZero();
+      }
+      return;
+    }
+    const auto [position_rows, velocity_rows, acceleration_rows] = row_kinds(j);
+    // The block of `kind` at node k, if u_j's block column has it: S may be an expression.
+    const auto put = [&](const RowKind& kind, int k, const auto& S) {
+      if constexpr (num_inequality > 0) {
+        if (k >= kind.dependent && k >= kind.first && k < kind.first + kind.count) {
+          dg.template block<N, N>(kind.row + N * (k - kind.first), col) = S;
+        }
+      }
+    };
+    Vec g = horizon_.weight(j) * lu_[at(j)];
+    Mat Sq = Mat::Zero();
+    if constexpr (velocity_level) {
+      // The acceleration at node m is a difference of S_qd at m - 1, m and m + 1 (one-sided at the
+      // ends), so its row is written one node late, from the last three S_qd kept by k mod 3.
+      const double inv_h = 1.0 / h;
+      std::array<Mat, 3> Sqd;
+      Sqd[at((j + 1) % 3)].setZero();  // node j - 2
+      Sqd[at((j + 2) % 3)].setZero();  // node j - 1
+      for (int k = j; k < n_nodes; ++k) {
+        Mat& S = Sqd[at(k % 3)];
+        if (k == j) {
+          S = B_[at(k)];
+        } else {
+          S.noalias() = A_[at(k)] * Sq;
+        }
+        put(position_rows, k, Sq);
+        put(velocity_rows, k, S);
+        if (k == 1) {
+          put(acceleration_rows, 0, (S - Sqd[at((k + 2) % 3)]) * inv_h);
+        } else if (k > 1) {
+          put(acceleration_rows, k - 1, (S - Sqd[at((k + 1) % 3)]) * (0.5 * inv_h));
+        }
+        if (grad != nullptr && k > j) {
+          g.noalias() += horizon_.weight(k) * Sq.transpose() * lq_[at(k)];
+        }
+        Sq += h * S;  // seed eq. (14)
+      }
+      const int last = n_nodes - 1;
+      const Mat& S_last = Sqd[at(last % 3)];
+      if (last == 0) {
+        put(acceleration_rows, last, -S_last * inv_h);  // node 1 is inactive: qd_1 = 0
+      } else {
+        put(acceleration_rows, last, (S_last - Sqd[at((last + 2) % 3)]) * inv_h);
+      }
+    } else {
+      Mat Sqd = Mat::Zero();
+      Mat Sqdd;
+      for (int k = j; k < n_nodes; ++k) {
+        if (k == j) {
+          Sqdd = B_[at(k)];
+        } else {
+          Sqdd.noalias() = A_[at(k)] * Sq;
+          Sqdd.noalias() += Aqd_[at(k)] * Sqd;
+        }
+        put(position_rows, k, Sq);
+        put(velocity_rows, k, Sqd);
+        put(acceleration_rows, k, Sqdd);
+        if (grad != nullptr && k > j) {
+          g.noalias() += horizon_.weight(k) * Sq.transpose() * lq_[at(k)];
+        }
+        Sq = Sq + h * Sqd + (0.5 * h * h) * Sqdd;  // seed eq. (17c)
+        Sqd += h * Sqdd;                           // seed eq. (17b)
+      }
+    }
+    if (grad != nullptr) {
+      grad->template segment<N>(col) = g;
     }
   }
 
@@ -387,10 +429,6 @@ private:
   Nodes<Mat> A_{};
   Nodes<Mat> Aqd_{};
   Nodes<Mat> B_{};
-  // One block column of the sensitivities, for the control of the current sweep.
-  Nodes<Mat> Sq_{};
-  Nodes<Mat> Sqd_{};
-  Nodes<Mat> Sqdd_{};
 };
 
 }  // namespace pkc

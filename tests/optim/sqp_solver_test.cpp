@@ -1,5 +1,5 @@
 // The SQP's interface: budgets and resumption, warm starts, failure statuses, no heap, two-sided
-// inequality rows.
+// inequality rows, one-pass evaluations.
 
 #include "optim/sqp_solver.hpp"
 #include "tests/optim/hs_problems.hpp"
@@ -135,6 +135,76 @@ TEST(SqpSolver, ReportsInconsistentConstraintsAsInfeasible)
   SqpSolver<InconsistentProblem> solver{SqpSettings{}};
   EXPECT_EQ(solver.solve(problem, Vector<2>(0.0, 0.0)), SolveStatus::infeasible);
   EXPECT_FALSE(solver.report().has_feasible_iterate);
+}
+
+// P with a one-pass evaluate_functions_and_gradients built from P's own two, counting which of
+// the three the solver calls.
+template <typename P>
+struct OnePass : P {
+  int function_calls = 0;
+  int gradient_calls = 0;
+  int one_pass_calls = 0;
+  static constexpr int nx = P::num_variables, ne = P::num_equality, ni = P::num_inequality;
+  bool evaluate_functions(const Vector<nx>& x, double& f, Vector<ne>& c, Vector<ni>& g)
+  {
+    ++function_calls;
+    return P::evaluate_functions(x, f, c, g);
+  }
+  bool evaluate_gradients(const Vector<nx>& x, Vector<nx>& gf, Matrix<ne, nx>& dc, Matrix<ni, nx>& dg)
+  {
+    ++gradient_calls;
+    return P::evaluate_gradients(x, gf, dc, dg);
+  }
+  bool evaluate_functions_and_gradients(const Vector<nx>& x, double& f, Vector<ne>& c, Vector<ni>& g,
+                                        Vector<nx>& gf, Matrix<ne, nx>& dc, Matrix<ni, nx>& dg)
+  {
+    ++one_pass_calls;
+    return P::evaluate_functions(x, f, c, g) && P::evaluate_gradients(x, gf, dc, dg);
+  }
+};
+
+struct CallCounts {
+  int function_calls = 0;
+  int gradient_calls = 0;
+  int one_pass_calls = 0;
+};
+
+// Solves P from its start with and without the one pass; the iterates and the report must be
+// bit-identical, only the calls differ.
+template <typename P>
+CallCounts solve_with_and_without_one_pass()
+{
+  P plain;
+  OnePass<P> one_pass;
+  static_assert(optim::HasCombinedEvaluation<OnePass<P>>);
+  SqpSolver<P> a{SqpSettings{}};
+  SqpSolver<OnePass<P>> b{SqpSettings{}};
+  EXPECT_EQ(a.solve(plain, P::start()), SolveStatus::converged);
+  EXPECT_EQ(b.solve(one_pass, P::start()), SolveStatus::converged);
+  EXPECT_TRUE(bit_equal(a.x(), b.x()));
+  EXPECT_EQ(std::memcmp(&a.report(), &b.report(), sizeof(optim::SqpReport)), 0);
+  EXPECT_EQ(one_pass.one_pass_calls + one_pass.gradient_calls, b.report().gradient_evaluations);
+  EXPECT_EQ(one_pass.one_pass_calls + one_pass.function_calls, b.report().function_evaluations);
+  return {one_pass.function_calls, one_pass.gradient_calls, one_pass.one_pass_calls};
+}
+
+// Unconstrained: every trial of the Wolfe line search needs f and its gradient, so each is one
+// pass.
+TEST(SqpSolver, WolfeTrialsAreOnePassEvaluations)
+{
+  const CallCounts calls = solve_with_and_without_one_pass<test::hs::Rosenbrock>();
+  EXPECT_GT(calls.one_pass_calls, 10);
+  EXPECT_EQ(calls.function_calls, 0);
+  EXPECT_EQ(calls.gradient_calls, 0);
+}
+
+// Constrained: the merit line search's trials need only functions, so the start is the one pass.
+TEST(SqpSolver, ConstrainedSolveUsesOnePassAtTheStartOnly)
+{
+  const CallCounts calls = solve_with_and_without_one_pass<test::hs::Hs071>();
+  EXPECT_EQ(calls.one_pass_calls, 1);
+  EXPECT_GT(calls.function_calls, 0);
+  EXPECT_GT(calls.gradient_calls, 0);
 }
 
 // HS071 whose callback returns NaN (objective) or fails (gradient) where told to.

@@ -111,14 +111,17 @@ std::pair<Outcome, Outcome> analytic_and_fd(const ObstacleScenario& sc, const ty
 }
 
 struct DerivativeCost {
-  double analytic_us = 0.0;            // evaluate_functions + evaluate_gradients, analytic
+  double analytic_us = 0.0;            // evaluate_functions_and_gradients, analytic (one pass)
+  double analytic_two_pass_us = 0.0;   // evaluate_functions, then evaluate_gradients, analytic
   double forward_difference_us = 0.0;  // the same by forward differences
   double functions_us = 0.0;           // evaluate_functions alone (t_f)
   double jacobian_write_us = 0.0;      // one pass over the dense Jacobians (W)
 };
 
-// Median wall times at x of one function + gradient evaluation, analytic and by forward
-// differences (the pure cost of the derivatives, without the QP), and of the two parts every
+// Median wall times at x of one function + gradient evaluation, analytic (in one pass, as the
+// SQP evaluates at its start and the NLopt baseline whenever it wants gradients; and in the two
+// passes the SQP's merit line search makes) and by forward differences (the pure cost of the
+// derivatives, without the QP), and of the two parts every
 // method pays: one function evaluation and one pass over the dense Jacobians the NLP interface
 // returns. Forward differences cost (n + 1) t_f + W, so no analytic method can be faster than
 // that by more than ((n + 1) t_f + W) / (t_f + W).
@@ -148,7 +151,9 @@ DerivativeCost gradient_evaluation_us(const ObstacleScenario& sc, const typename
     p.evaluate_gradients(x, grad, *dc, *dg);
   };
   DerivativeCost cost;
-  cost.analytic_us = median_us(201, [&] { derivatives(*problem); });
+  cost.analytic_us =
+      median_us(201, [&] { problem->evaluate_functions_and_gradients(x, f, *c, *g, grad, *dc, *dg); });
+  cost.analytic_two_pass_us = median_us(201, [&] { derivatives(*problem); });
   cost.forward_difference_us = median_us(21, [&] { derivatives(*fd); });
   cost.functions_us = median_us(201, [&] { problem->evaluate_functions(x, f, *c, *g); });
   cost.jacobian_write_us = median_us(201, [&] {
@@ -242,12 +247,14 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
                format(m.min_distance, 3)});
   }
   md << t.str() << "\n";
-  MarkdownTable ge({"method", "one function + gradient evaluation, analytic [us]", "forward differences [us]", "ratio",
-                   "function evaluation t_f [us]", "dense Jacobian pass W [us]", "bound ((n+1) t_f + W) / (t_f + W)"});
+  MarkdownTable ge({"method", "one function + gradient evaluation, analytic, one pass [us]", "forward differences [us]",
+                   "ratio", "analytic, two passes [us]", "ratio (two passes)", "function evaluation t_f [us]",
+                   "dense Jacobian pass W [us]", "bound ((n+1) t_f + W) / (t_f + W)"});
   const auto add = [&](const std::string& name, const DerivativeCost& d, int n) {
     const double bound = ((n + 1) * d.functions_us + d.jacobian_write_us) / (d.functions_us + d.jacobian_write_us);
     ge.add_row({name, format(d.analytic_us, 1), format(d.forward_difference_us, 1),
-                format(d.forward_difference_us / d.analytic_us, 1) + "x", format(d.functions_us, 1),
+                format(d.forward_difference_us / d.analytic_us, 1) + "x", format(d.analytic_two_pass_us, 1),
+                format(d.forward_difference_us / d.analytic_two_pass_us, 1) + "x", format(d.functions_us, 1),
                 format(d.jacobian_write_us, 1), format(bound, 1) + "x"});
   };
   add("shooting (" + std::to_string(Shooting::num_variables) + " variables, " +
@@ -260,7 +267,10 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
   md << "Cost of the derivatives alone (medians, at the initial guess; the seed's time was dominated by "
         "derivative evaluations, ours by the QP, so the whole-solve ratio above is smaller). Every method pays one "
         "function evaluation t_f and one pass W over the dense constraint Jacobians of the NLP interface; forward "
-        "differences cost (n + 1) t_f + W, which bounds the ratio any analytic gradient can reach:\n\n"
+        "differences cost (n + 1) t_f + W, which bounds the ratio any analytic gradient can reach. One pass: the "
+        "rollout with derivatives also yields the functions (evaluate_functions_and_gradients); two passes: "
+        "evaluate_functions, then evaluate_gradients at the same point, as after each accepted step of the "
+        "merit line search:\n\n"
      << ge.str() << "\nRMRC on the same scenario: minimum link-obstacle distance " << format(rmrc.min_distance, 3)
      << " m (scenarios.md: -0.120 m).\n\n";
   std::cout << md.str() << std::flush;

@@ -5,6 +5,7 @@
 // rows only, so a two-sided row lower <= g <= upper becomes g - upper <= 0 and lower - g <= 0; an
 // absent (infinite) side becomes the constant row -1 <= 0.
 
+#include "optim/combined_evaluation.hpp"
 #include "optim/inequality_bounds.hpp"
 #include "optim/types.hpp"
 
@@ -80,12 +81,15 @@ private:
     }
     x_ = xm;
     ++evaluations_;
-    problem_->evaluate_functions(x_, f_, *c_, *g_);
-    has_gradients_ = false;
-    if (gradients) {
+    if (!gradients) {
+      problem_->evaluate_functions(x_, f_, *c_, *g_);
+    } else if constexpr (optim::HasCombinedEvaluation<P>) {
+      problem_->evaluate_functions_and_gradients(x_, f_, *c_, *g_, grad_, *dc_, *dg_);
+    } else {
+      problem_->evaluate_functions(x_, f_, *c_, *g_);
       problem_->evaluate_gradients(x_, grad_, *dc_, *dg_);
-      has_gradients_ = true;
     }
+    has_gradients_ = gradients;
     valid_ = true;
   }
 

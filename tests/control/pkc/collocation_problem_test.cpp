@@ -10,6 +10,7 @@
 #include "optim/splitmix64.hpp"
 #include "tests/support/allocation_counter.hpp"
 #include "tests/control/pkc/test_horizon.hpp"
+#include "tests/support/combined_evaluation_check.hpp"
 #include "tests/support/gradient_check.hpp"
 #include "tests/control/random_configuration.hpp"
 
@@ -65,6 +66,7 @@ void check_derivatives(Problem& p, std::uint64_t seed)
   X grad;
   ASSERT_TRUE(p.evaluate_functions(x, f, *c, *g));
   ASSERT_TRUE(p.evaluate_gradients(x, grad, *dc, *dg));
+  test::expect_one_pass_equals_two(p, x);
 
   // Tolerances of the issue; central differences with step 1e-6 carry O(1e-12 f''') truncation
   // and O(1e-10) round-off, far below them. Floor 1e-3: the scale below which entries count as 0.

@@ -1,11 +1,13 @@
 // Direct shooting: analytic objective gradient and limit Jacobian against central differences,
-// on both IK levels, with and without the continuity constraint; adjoint = forward sensitivities.
+// on both IK levels, with and without the continuity constraint; adjoint = forward sensitivities;
+// one pass of functions and derivatives = the two passes, bit for bit.
 
 #include "control/models/panda.hpp"
 #include "control/models/planar4.hpp"
 #include "control/pkc/shooting_problem.hpp"
 #include "control/pkc/weighted_objective.hpp"
 #include "tests/control/pkc/test_horizon.hpp"
+#include "tests/support/combined_evaluation_check.hpp"
 #include "tests/support/gradient_check.hpp"
 #include "tests/control/random_configuration.hpp"
 #include "optim/splitmix64.hpp"
@@ -43,6 +45,7 @@ void check_derivatives(Problem& p, std::uint64_t seed)
   p.set_objective_gradient(ObjectiveGradient::forward_sensitivity);
   ASSERT_TRUE(p.evaluate_functions(x, f, c, *g));
   ASSERT_TRUE(p.evaluate_gradients(x, grad, dc, *dg));
+  test::expect_one_pass_equals_two(p, x);
 
   const X numeric_grad = test::central_difference_gradient<nx>(
       [&](const X& xs) {
@@ -71,6 +74,7 @@ void check_derivatives(Problem& p, std::uint64_t seed)
     X grad_adjoint;
     ASSERT_TRUE(p.evaluate_functions(x, f, c, *g));
     ASSERT_TRUE(p.evaluate_gradients(x, grad_adjoint, dc, *dg));
+    test::expect_one_pass_equals_two(p, x);
     EXPECT_LT((grad_adjoint - grad).template lpNorm<Eigen::Infinity>(), 1e-12 * std::max(1.0, grad.norm()));
   }
 }
