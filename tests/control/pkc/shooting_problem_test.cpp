@@ -108,6 +108,14 @@ TEST(ShootingProblem, AccelerationLevelDerivativesMatchCentralDifferencesPlanar)
   check_derivatives(*p, 3);
 }
 
+TEST(ShootingProblem, AccelerationLevelDerivativesWithContinuityAndIdleNodes)
+{
+  using P = ShootingProblem<models::Planar4, 10, IkLevel::acceleration, kAllLimits, true, PlanarObjective>;
+  auto p = std::make_unique<P>(planar, kPlanarCost, PkcSettings{});
+  set_up_horizon(*p, planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 7);
+  check_derivatives(*p, 6);
+}
+
 TEST(ShootingProblem, VelocityLevelDerivativesMatchCentralDifferencesPanda)
 {
   using P = ShootingProblem<models::Panda, 6, IkLevel::velocity, kAllLimits, true, PandaObjective>;
