@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 namespace pkc {
 
@@ -173,7 +174,9 @@ private:
       q_[at(k)] = q;
       if (k >= n_nodes) {
         qd_[at(k)].setZero();
-        qdd_[at(k)].setZero();
+        if constexpr (!velocity_level) {
+          qdd_[at(k)].setZero();
+        }
         l_[at(k)] = 0.0;
         continue;
       }
@@ -419,15 +422,19 @@ private:
   Horizon horizon_;
   ObjectiveGradient gradient_method_ = ObjectiveGradient::adjoint;
 
+  struct Unused {};  // storage the velocity level does not need
+  template <typename T>
+  using AccelerationLevelOnly = std::conditional_t<velocity_level, Unused, T>;
+
   ChainEvaluation<N, M> eval_;
   Nodes<Vec> q_{};
   Nodes<Vec> qd_{};
-  Nodes<Vec> qdd_{};
+  AccelerationLevelOnly<Nodes<Vec>> qdd_{};
   Nodes<double> l_{};
   Nodes<Vec> lq_{};
   Nodes<Vec> lu_{};
   Nodes<Mat> A_{};
-  Nodes<Mat> Aqd_{};
+  AccelerationLevelOnly<Nodes<Mat>> Aqd_{};
   Nodes<Mat> B_{};
 };
 
