@@ -4,6 +4,7 @@
 #include "optim/sqp_solver.hpp"
 #include "tests/optim/hs_problem_list.hpp"
 #include "tests/support/gradient_check.hpp"
+#include "tests/support/nlp_evaluation.hpp"
 
 #include <gtest/gtest.h>
 
@@ -89,14 +90,9 @@ TYPED_TEST(HsCollection, AnalyticDerivativesMatchCentralDifferences)
   constexpr int ni = P::num_inequality;
   P problem;
   for (const auto& x : {P::start(), P::solution()}) {
-    double f = 0.0;
-    optim::Vector<ne> c;
-    optim::Vector<ni> g;
-    optim::Vector<nx> grad;
-    optim::Matrix<ne, nx> dc;
-    optim::Matrix<ni, nx> dg;
-    ASSERT_TRUE(problem.evaluate_functions(x, f, c, g));
-    ASSERT_TRUE(problem.evaluate_gradients(x, grad, dc, dg));
+    test::NlpEvaluation<P> at;
+    ASSERT_TRUE(at.functions(problem, x));
+    ASSERT_TRUE(at.gradients(problem, x));
     const auto grad_fd = test::central_difference_gradient<nx>(
         [&](const optim::Vector<nx>& y) {
           double fy = 0.0;
@@ -106,7 +102,7 @@ TYPED_TEST(HsCollection, AnalyticDerivativesMatchCentralDifferences)
           return fy;
         },
         x);
-    EXPECT_LT(test::relative_error(grad, grad_fd), 1e-6);
+    EXPECT_LT(test::relative_error(at.grad, grad_fd), 1e-6);
     if constexpr (ne > 0) {
       const auto dc_fd = test::central_difference_jacobian<ne, nx>(
           [&](const optim::Vector<nx>& y, optim::Vector<ne>& out) {
@@ -115,7 +111,7 @@ TYPED_TEST(HsCollection, AnalyticDerivativesMatchCentralDifferences)
             problem.evaluate_functions(y, fy, out, gy);
           },
           x);
-      EXPECT_LT(test::relative_error(dc, dc_fd), 1e-6);
+      EXPECT_LT(test::relative_error(at.dc, dc_fd), 1e-6);
     }
     if constexpr (ni > 0) {
       const auto dg_fd = test::central_difference_jacobian<ni, nx>(
@@ -125,7 +121,7 @@ TYPED_TEST(HsCollection, AnalyticDerivativesMatchCentralDifferences)
             problem.evaluate_functions(y, fy, cy, out);
           },
           x);
-      EXPECT_LT(test::relative_error(dg, dg_fd), 1e-6);
+      EXPECT_LT(test::relative_error(at.dg, dg_fd), 1e-6);
     }
   }
 }

@@ -5,6 +5,7 @@
 
 #include "optim/combined_evaluation.hpp"
 #include "optim/types.hpp"
+#include "tests/support/nlp_evaluation.hpp"
 
 #include <gtest/gtest.h>
 
@@ -16,27 +17,16 @@ template <typename Problem>
 void expect_one_pass_equals_two(Problem& p, const optim::Vector<Problem::num_variables>& x)
 {
   static_assert(optim::HasCombinedEvaluation<Problem>);
-  constexpr int nx = Problem::num_variables;
-  constexpr int ne = Problem::num_equality;
-  constexpr int ni = Problem::num_inequality;
-  struct Evaluation {
-    double f = 0.0;
-    optim::Vector<ne> c;
-    optim::Vector<ni> g;
-    optim::Vector<nx> grad;
-    optim::Matrix<ne, nx> dc;
-    optim::Matrix<ni, nx> dg;
-  };
   // Distinct garbage in both, so that an entry one path leaves unwritten cannot match.
-  auto two = std::make_unique<Evaluation>();
-  auto one = std::make_unique<Evaluation>();
+  auto two = std::make_unique<NlpEvaluation<Problem>>();
+  auto one = std::make_unique<NlpEvaluation<Problem>>();
   two->dc.setConstant(1.0);
   two->dg.setConstant(1.0);
   one->dc.setConstant(-1.0);
   one->dg.setConstant(-1.0);
-  ASSERT_TRUE(p.evaluate_functions(x, two->f, two->c, two->g));
-  ASSERT_TRUE(p.evaluate_gradients(x, two->grad, two->dc, two->dg));
-  ASSERT_TRUE(p.evaluate_functions_and_gradients(x, one->f, one->c, one->g, one->grad, one->dc, one->dg));
+  ASSERT_TRUE(two->functions(p, x));
+  ASSERT_TRUE(two->gradients(p, x));
+  ASSERT_TRUE(one->one_pass(p, x));
   EXPECT_EQ(one->f, two->f);
   EXPECT_TRUE((one->c.array() == two->c.array()).all());
   EXPECT_TRUE((one->g.array() == two->g.array()).all());

@@ -5,6 +5,7 @@
 
 #include "optim/sqp_solver.hpp"
 #include "tests/optim/hs_problem_list.hpp"
+#include "tests/support/nlp_evaluation.hpp"
 
 #if defined(PKC_HAVE_NLOPT)
 #include <nlopt.hpp>
@@ -107,21 +108,16 @@ struct NloptAdapter {
   P problem;
   int evaluations = 0;
   optim::Vector<nx> x;
-  double f = 0.0;
-  optim::Vector<ne> c;
-  optim::Vector<ni> g;
-  optim::Vector<nx> grad;
-  optim::Matrix<ne, nx> dc;
-  optim::Matrix<ni, nx> dg;
+  test::NlpEvaluation<P> at;
 
   void evaluate(const double* xs, bool derivatives)
   {
     for (int i = 0; i < nx; ++i) {
       x(i) = xs[i];
     }
-    problem.evaluate_functions(x, f, c, g);
+    at.functions(problem, x);
     if (derivatives) {
-      problem.evaluate_gradients(x, grad, dc, dg);
+      at.gradients(problem, x);
     }
   }
   static double objective(unsigned, const double* xs, double* gr, void* data)
@@ -131,19 +127,19 @@ struct NloptAdapter {
     self->evaluate(xs, gr != nullptr);
     if (gr != nullptr) {
       for (int i = 0; i < nx; ++i) {
-        gr[i] = self->grad(i);
+        gr[i] = self->at.grad(i);
       }
     }
-    return self->f;
+    return self->at.f;
   }
   static void equality(unsigned, double* result, unsigned, const double* xs, double* gr, void* data)
   {
     auto* self = static_cast<NloptAdapter*>(data);
     self->evaluate(xs, gr != nullptr);
     for (int r = 0; r < ne; ++r) {
-      result[r] = self->c(r);
+      result[r] = self->at.c(r);
       for (int i = 0; gr != nullptr && i < nx; ++i) {
-        gr[r * nx + i] = self->dc(r, i);
+        gr[r * nx + i] = self->at.dc(r, i);
       }
     }
   }
@@ -152,9 +148,9 @@ struct NloptAdapter {
     auto* self = static_cast<NloptAdapter*>(data);
     self->evaluate(xs, gr != nullptr);
     for (int r = 0; r < ni; ++r) {
-      result[r] = self->g(r);
+      result[r] = self->at.g(r);
       for (int i = 0; gr != nullptr && i < nx; ++i) {
-        gr[r * nx + i] = self->dg(r, i);
+        gr[r * nx + i] = self->at.dg(r, i);
       }
     }
   }
