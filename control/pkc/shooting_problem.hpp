@@ -148,7 +148,7 @@ private:
   static constexpr auto at(int k) { return static_cast<std::size_t>(k); }
 
   // grad f and the limit Jacobian from the derivatives of the last rollout.
-  void differentiate(X& grad_f, optim::Matrix<num_inequality, num_variables>& dg)
+  void differentiate(X& grad_f, optim::Matrix<num_inequality, num_variables>& dg) const
   {
     const bool adjoint = gradient_method_ == ObjectiveGradient::adjoint && velocity_level;
     if (adjoint) {
@@ -335,7 +335,8 @@ private:
   // velocity on velocity level) and S_qdd = dqdd_k/du_j (acceleration level), zero up to node j,
   // carried from node to node in locals and written straight into the limit rows (3d), so that
   // no block column is stored and read back. With grad, also seed eq. (16) for u_j's block of
-  // grad f, summed with the trapezoidal weights of (4a).
+  // grad f, summed with the trapezoidal weights of (4a). Flattened: GCC had left Eigen's 4 x 4
+  // copies of this loop as calls, which took twice the time.
   [[gnu::flatten]] void sweep_sensitivities(int j, X* grad, optim::Matrix<num_inequality, num_variables>& dg) const
   {
     const double h = horizon_.h;
