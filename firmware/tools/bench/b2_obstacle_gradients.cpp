@@ -118,13 +118,13 @@ struct DerivativeCost {
   double jacobian_write_us = 0.0;      // one pass over the dense Jacobians (W)
 };
 
-// Median wall times at x of one function + gradient evaluation, analytic (in one pass, as the
-// SQP evaluates at its start and the NLopt baseline whenever it wants gradients; and in the two
-// passes the SQP's merit line search makes) and by forward differences (the pure cost of the
-// derivatives, without the QP), and of the two parts every
-// method pays: one function evaluation and one pass over the dense Jacobians the NLP interface
-// returns. Forward differences cost (n + 1) t_f + W, so no analytic method can be faster than
-// that by more than ((n + 1) t_f + W) / (t_f + W).
+// Median wall times at x of one function + gradient evaluation (the pure cost of the derivatives,
+// without the QP): analytic in one pass, as the SQP evaluates at its start and the NLopt baseline
+// whenever it wants gradients, and in the two passes the SQP's merit line search makes; and by
+// forward differences. Also the two parts every method pays: one function evaluation and one
+// pass over the dense Jacobians the NLP interface returns. Forward differences cost
+// (n + 1) t_f + W, so no analytic method can be faster than that by more than
+// ((n + 1) t_f + W) / (t_f + W).
 template <typename Problem>
 DerivativeCost gradient_evaluation_us(const ObstacleScenario& sc, const typename Problem::X& x)
 {
@@ -137,29 +137,44 @@ DerivativeCost gradient_evaluation_us(const ObstacleScenario& sc, const typename
   auto dc = std::make_unique<optim::Matrix<Problem::num_equality, Problem::num_variables>>();
   auto dg = std::make_unique<optim::Matrix<Problem::num_inequality, Problem::num_variables>>();
   double f = 0.0;
-  const auto median_us = [](int repetitions, const auto& work) {
-    std::vector<double> samples;
+  // Timed in rounds, each with one forward-difference evaluation and ten of everything else, so
+  // that all variants see the same phases of a shared machine and their ratios compare like
+  // with like.
+  constexpr int rounds = 21;
+  constexpr int per_round = 10;
+  std::vector<double> analytic;
+  std::vector<double> two_pass;
+  std::vector<double> forward;
+  std::vector<double> functions;
+  std::vector<double> write;
+  const auto time_us = [](std::vector<double>& samples, int repetitions, const auto& work) {
     for (int r = 0; r < repetitions; ++r) {
       const auto t0 = std::chrono::steady_clock::now();
       work();
       samples.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
     }
-    return summarize(samples).median;
   };
   const auto derivatives = [&](auto& p) {
     p.evaluate_functions(x, f, *c, *g);
     p.evaluate_gradients(x, grad, *dc, *dg);
   };
+  for (int round = 0; round < rounds; ++round) {
+    time_us(analytic, per_round,
+            [&] { problem->evaluate_functions_and_gradients(x, f, *c, *g, grad, *dc, *dg); });
+    time_us(two_pass, per_round, [&] { derivatives(*problem); });
+    time_us(forward, 1, [&] { derivatives(*fd); });
+    time_us(functions, per_round, [&] { problem->evaluate_functions(x, f, *c, *g); });
+    time_us(write, per_round, [&] {
+      dc->setZero();
+      dg->setZero();
+    });
+  }
   DerivativeCost cost;
-  cost.analytic_us =
-      median_us(201, [&] { problem->evaluate_functions_and_gradients(x, f, *c, *g, grad, *dc, *dg); });
-  cost.analytic_two_pass_us = median_us(201, [&] { derivatives(*problem); });
-  cost.forward_difference_us = median_us(21, [&] { derivatives(*fd); });
-  cost.functions_us = median_us(201, [&] { problem->evaluate_functions(x, f, *c, *g); });
-  cost.jacobian_write_us = median_us(201, [&] {
-    dc->setZero();
-    dg->setZero();
-  });
+  cost.analytic_us = summarize(analytic).median;
+  cost.analytic_two_pass_us = summarize(two_pass).median;
+  cost.forward_difference_us = summarize(forward).median;
+  cost.functions_us = summarize(functions).median;
+  cost.jacobian_write_us = summarize(write).median;
   return cost;
 }
 
@@ -264,7 +279,7 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
           std::to_string(Collocation::num_equality) + " defects, " + std::to_string(Collocation::num_inequality) +
           " limit rows)",
       coll, Collocation::num_variables);
-  md << "Cost of the derivatives alone (medians, at the initial guess; the seed's time was dominated by "
+  md << "Cost of the derivatives alone (medians of 21 alternating rounds, at the initial guess; the seed's time was dominated by "
         "derivative evaluations, ours by the QP, so the whole-solve ratio above is smaller). Every method pays one "
         "function evaluation t_f and one pass W over the dense constraint Jacobians of the NLP interface; forward "
         "differences cost (n + 1) t_f + W, which bounds the ratio any analytic gradient can reach. One pass: the "
