@@ -154,16 +154,20 @@ private:
       return Evaluation::budget;
     }
     ++report_.function_evaluations;
-    if (!problem.evaluate_functions(x, f, c, g)) {
-      return Evaluation::failed;
-    }
-    if (!std::isfinite(f) || !all_finite(c) || !all_finite(g)) {
+    if (!problem.evaluate_functions(x, f, c, g) || !finite_functions(f, c, g)) {
       return Evaluation::failed;
     }
     return Evaluation::ok;
   }
 
-  // Functions and derivatives at x, the derivatives into grad and the Jacobian members.
+  // Derivatives at x, where the functions were just evaluated, into grad and the Jacobian members.
+  bool evaluate_derivatives(P& problem, const Vector<nx>& x, Vector<nx>& grad)
+  {
+    ++report_.gradient_evaluations;
+    return problem.evaluate_gradients(x, grad, dc_, dg_) && finite_derivatives(grad);
+  }
+
+  // Functions and derivatives at x, in one pass where the problem offers it.
   Evaluation evaluate_with_gradients(P& problem, const Vector<nx>& x, double& f, Vector<ne>& c, Vector<ni>& g,
                                      Vector<nx>& grad)
   {
@@ -173,32 +177,26 @@ private:
       }
       ++report_.function_evaluations;
       ++report_.gradient_evaluations;
-      if (!problem.evaluate_functions_and_gradients(x, f, c, g, grad, dc_, dg_)) {
-        return Evaluation::failed;
-      }
-      if (!std::isfinite(f) || !all_finite(c) || !all_finite(g)) {
-        return Evaluation::failed;
-      }
+      const bool ok = problem.evaluate_functions_and_gradients(x, f, c, g, grad, dc_, dg_) &&
+                      finite_functions(f, c, g) && finite_derivatives(grad);
+      return ok ? Evaluation::ok : Evaluation::failed;
     } else {
       const Evaluation e = evaluate(problem, x, f, c, g);
       if (e != Evaluation::ok) {
         return e;
       }
-      ++report_.gradient_evaluations;
-      if (!problem.evaluate_gradients(x, grad, dc_, dg_)) {
-        return Evaluation::failed;
-      }
+      return evaluate_derivatives(problem, x, grad) ? Evaluation::ok : Evaluation::failed;
     }
-    return all_finite(grad) && all_finite(dc_) && all_finite(dg_) ? Evaluation::ok : Evaluation::failed;
   }
 
-  bool evaluate_derivatives(P& problem)
+  static bool finite_functions(double f, const Vector<ne>& c, const Vector<ni>& g)
   {
-    ++report_.gradient_evaluations;
-    if (!problem.evaluate_gradients(x_, grad_f_, dc_, dg_)) {
-      return false;
-    }
-    return all_finite(grad_f_) && all_finite(dc_) && all_finite(dg_);
+    return std::isfinite(f) && all_finite(c) && all_finite(g);
+  }
+
+  bool finite_derivatives(const Vector<nx>& grad) const
+  {
+    return all_finite(grad) && all_finite(dc_) && all_finite(dg_);
   }
 
   // Without the branch per entry of allFinite(), which shows on a large constraint Jacobian.
@@ -556,7 +554,7 @@ private:
       const double phi = e == Evaluation::ok ? merit(f_trial_, c_trial_, g_trial_) : inf;
       if (sufficient_decrease(phi, phi0, alpha * derivative)) {
         accept_trial();
-        return evaluate_derivatives(problem) ? SolveStatus::running : SolveStatus::non_finite;
+        return evaluate_derivatives(problem, x_, grad_f_) ? SolveStatus::running : SolveStatus::non_finite;
       }
       if (!tried_correction && e == Evaluation::ok) {
         tried_correction = true;
@@ -606,7 +604,7 @@ private:
     }
     ++report_.second_order_corrections;
     accept_trial();
-    return evaluate_derivatives(problem) ? SolveStatus::running : SolveStatus::non_finite;
+    return evaluate_derivatives(problem, x_, grad_f_) ? SolveStatus::running : SolveStatus::non_finite;
   }
 
   // phi(alpha) = f(x + alpha d) and its slope, evaluated with the gradient; false if not finite.
