@@ -3,14 +3,12 @@
 // a malformed log is refused with the parser's line-numbered error and a clean exit status.
 
 #include "firmware/tools/panda_session.hpp"
+#include "tests/support/run_command.hpp"
 
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -20,6 +18,8 @@ namespace pkc::tools {
 namespace {
 
 namespace fs = std::filesystem;
+using test::CommandResult;
+using test::run_command;
 
 constexpr std::int64_t kMs = 1'000'000;
 constexpr std::int64_t kRecordedNs = 500 * kMs;
@@ -92,27 +92,6 @@ std::size_t count_sent(const std::vector<hal::CandumpRecord>& log)
     n += r.direction == hal::CanDirection::tx ? 1U : 0U;
   }
   return n;
-}
-
-struct CommandResult {
-  int exit_status = -1;
-  std::string output;  // stdout and stderr
-};
-
-CommandResult run_command(const std::string& command)
-{
-  CommandResult result;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) {
-    return result;
-  }
-  std::array<char, 512> buffer{};
-  while (fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr) {
-    result.output += buffer.data();
-  }
-  const int status = pclose(pipe);
-  result.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
 }
 
 TEST_F(ReplayTest, ARecordedPkcRunReplaysWithoutADifference)

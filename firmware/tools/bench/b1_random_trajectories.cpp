@@ -85,12 +85,14 @@ std::string run_b1_random_trajectories(const BenchOptions& options)
   };
   std::vector<Row> rows(methods.size());
   std::vector<double> idx;
+  std::vector<double> guess_improvement;  // the ASC guess every method starts from, executed
   std::vector<std::vector<double>> impr_cols(methods.size());
   std::vector<std::vector<double>> trel_cols(methods.size());
   for (int seed : options.b1_seeds) {
     const B1Trajectory tr = b1_trajectory(seed);
     const double L_rmrc = b1_executed_cost(tr, {});
     idx.push_back(seed);
+    guess_improvement.push_back((b1_executed_cost(tr, b1_asc_guess(tr)) - L_rmrc) / L_rmrc);
     double best_time = 1e300;
     int best = -1;
     for (std::size_t m = 0; m < methods.size(); ++m) {
@@ -141,9 +143,12 @@ std::string run_b1_random_trajectories(const BenchOptions& options)
                methods[m].competes ? format(100.0 * rows[m].wins / n, 0) + " %" : "(baseline)",
                std::to_string(rows[m].failures)});
   }
+  const Summary sg = summarize(guess_improvement);
+  t.add_row({"ASC guess, executed (the start of every method)", format_pm(100 * sg.mean, 100 * sg.stddev, 1), "n/a",
+             "n/a", "n/a", "n/a", "n/a"});
   md << t.str() << "\n";
-  std::vector<std::string> header = {"trajectory"};
-  std::vector<std::vector<double>> cols = {idx};
+  std::vector<std::string> header = {"trajectory", "asc_guess_L_impr"};
+  std::vector<std::vector<double>> cols = {idx, guess_improvement};
   for (std::size_t m = 0; m < methods.size(); ++m) {
     header.push_back(methods[m].id + "_L_impr");
     cols.push_back(impr_cols[m]);

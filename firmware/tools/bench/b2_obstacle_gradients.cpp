@@ -12,6 +12,7 @@
 #include "optim/forward_difference_problem.hpp"
 #include "optim/sqp_solver.hpp"
 
+#include <array>
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -223,6 +224,7 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
   struct Row {
     std::string method;
     std::string budget;
+    int iteration_limit;  // 5, or 500 for "to convergence"
     Outcome analytic;
     Outcome fd;
   };
@@ -232,12 +234,12 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
     if (options.wants("shooting")) {
       progress("B2 shooting, " + budget);
       auto [a, f] = analytic_and_fd<Shooting>(sc, xs, iterations, options.repeat);
-      rows.push_back({"shooting", budget, a, f});
+      rows.push_back({"shooting", budget, iterations, a, f});
     }
     if (options.wants("collocation")) {
       progress("B2 collocation, " + budget);
       auto [a, f] = analytic_and_fd<Collocation>(sc, *xc, iterations, options.repeat);
-      rows.push_back({"collocation", budget, a, f});
+      rows.push_back({"collocation", budget, iterations, a, f});
     }
   }
   progress_done();
@@ -252,8 +254,23 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
      << options.repeat << " solves from scratch.\n\n";
   MarkdownTable t({"method", "budget", "analytic [s]", "forward diff. [s]", "ratio", "iterations (a / fd)",
                    "objective (a / fd)", "executed min distance [m] (a)"});
+  std::vector<std::string> csv_methods;
+  std::vector<std::vector<double>> csv(9);
   for (const auto& r : rows) {
     const MotionFacts m = execute(sc, r.analytic.u);
+    csv_methods.push_back(r.method);
+    const std::array<double, 9> values = {static_cast<double>(r.iteration_limit),
+                                          r.analytic.seconds,
+                                          r.fd.seconds,
+                                          r.fd.seconds / r.analytic.seconds,
+                                          static_cast<double>(r.analytic.iterations),
+                                          static_cast<double>(r.fd.iterations),
+                                          r.analytic.objective,
+                                          r.fd.objective,
+                                          m.min_distance};
+    for (std::size_t c = 0; c < values.size(); ++c) {
+      csv[c].push_back(values[c]);
+    }
     char obj[96];
     std::snprintf(obj, sizeof obj, "%.5g / %.5g", r.analytic.objective, r.fd.objective);
     t.add_row({r.method, r.budget, format(r.analytic.seconds, 4), format(r.fd.seconds, 4),
@@ -262,6 +279,11 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
                format(m.min_distance, 3)});
   }
   md << t.str() << "\n";
+  write_csv(options.output_dir + "/b2_obstacle_gradients.csv",
+            {"method", "iteration_limit", "analytic_s", "forward_difference_s", "ratio", "iterations_analytic",
+             "iterations_forward_difference", "objective_analytic", "objective_forward_difference",
+             "executed_min_distance_m"},
+            csv, csv_methods);
   MarkdownTable ge({"method", "one function + gradient evaluation, analytic, one pass [us]", "forward differences [us]",
                    "ratio", "analytic, two passes [us]", "ratio (two passes)", "function evaluation t_f [us]",
                    "dense Jacobian pass W [us]", "bound ((n+1) t_f + W) / (t_f + W)"});
@@ -287,7 +309,7 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
         "evaluate_functions, then evaluate_gradients at the same point, as after each accepted step of the "
         "merit line search:\n\n"
      << ge.str() << "\nRMRC on the same scenario: minimum link-obstacle distance " << format(rmrc.min_distance, 3)
-     << " m (scenarios.md: -0.120 m).\n\n";
+     << " m (scenarios.md: -0.120 m). Data: `b2_obstacle_gradients.csv`.\n\n";
   std::cout << md.str() << std::flush;
   return md.str();
 }

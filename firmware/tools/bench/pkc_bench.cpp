@@ -4,6 +4,7 @@
 #include "firmware/tools/bench/benchmarks.hpp"
 #include "firmware/tools/bench/machine.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -114,6 +115,19 @@ int main(int argc, char** argv)
       return 2;
     }
   }
+  const std::vector<std::pair<std::string, std::function<std::string(const pkc::bench::BenchOptions&)>>> all = {
+      {"B1", pkc::bench::run_b1_random_trajectories},
+      {"B2", pkc::bench::run_b2_obstacle_gradients},
+      {"B3", pkc::bench::run_b3_manipulability},
+      {"B4", pkc::bench::run_b4_smoothness},
+  };
+  // Checked before any runs: a typo should not cost the minutes of the benchmarks before it.
+  for (const auto& name : benches) {
+    if (std::none_of(all.begin(), all.end(), [&](const auto& bench) { return bench.first == name; })) {
+      std::cerr << "pkc-bench: unknown benchmark " << name << " (B1, B2, B3, B4)\n";
+      return 2;
+    }
+  }
   std::error_code ec;
   std::filesystem::create_directories(options.output_dir, ec);
   if (ec) {
@@ -121,30 +135,18 @@ int main(int argc, char** argv)
     return 1;
   }
 
-  const std::vector<std::pair<std::string, std::function<std::string(const pkc::bench::BenchOptions&)>>> all = {
-      {"B1", pkc::bench::run_b1_random_trajectories},
-      {"B2", pkc::bench::run_b2_obstacle_gradients},
-      {"B3", pkc::bench::run_b3_manipulability},
-      {"B4", pkc::bench::run_b4_smoothness},
-  };
   std::ostringstream summary;
   const std::string machine = pkc::bench::machine_description();
   summary << "# pkc-bench results\n\nMachine: " << machine << "\n\n";
   std::cout << "Machine: " << machine << "\n\n";
   for (const auto& name : benches) {
-    bool found = false;
     for (const auto& [id, run] : all) {
       if (id == name) {
-        found = true;
         const auto t0 = std::chrono::steady_clock::now();
         summary << run(options);
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::cerr << name << " took " << s << " s\n";
       }
-    }
-    if (!found) {
-      std::cerr << "pkc-bench: unknown benchmark " << name << " (B1, B2, B3, B4)\n";
-      return 2;
     }
   }
   std::ofstream(options.output_dir + "/summary.md") << summary.str();

@@ -42,7 +42,7 @@ std::string MarkdownTable::str() const
 }
 
 bool write_csv(const std::string& path, const std::vector<std::string>& header,
-               const std::vector<std::vector<double>>& columns)
+               const std::vector<std::vector<double>>& columns, const std::vector<std::string>& labels)
 {
   std::ofstream f(path);
   if (!f) {
@@ -52,12 +52,15 @@ bool write_csv(const std::string& path, const std::vector<std::string>& header,
     f << (c ? "," : "") << header[c];
   }
   f << "\n";
-  std::size_t rows = 0;
+  std::size_t rows = labels.size();
   for (const auto& col : columns) {
     rows = std::max(rows, col.size());
   }
   char buf[64];
   for (std::size_t r = 0; r < rows; ++r) {
+    if (!labels.empty()) {
+      f << (r < labels.size() ? labels[r] : "") << ",";
+    }
     for (std::size_t c = 0; c < columns.size(); ++c) {
       if (c) {
         f << ",";

@@ -19,8 +19,10 @@ private:
 };
 
 // Writes columns of equal length with a header line; returns false if the file cannot be written.
+// With labels, every row starts with its label (a name without commas), and header[0] names
+// that column.
 bool write_csv(const std::string& path, const std::vector<std::string>& header,
-               const std::vector<std::vector<double>>& columns);
+               const std::vector<std::vector<double>>& columns, const std::vector<std::string>& labels = {});
 
 struct PlotSeries {
   std::string label;
