@@ -16,7 +16,7 @@ namespace pkc::hal {
 struct JointState {
   double position = 0.0;       // rad
   double velocity = 0.0;       // rad/s
-  std::int64_t stamp_ns = 0;   // when the sample reached the host
+  std::int64_t stamp_ns = 0;   // the caller's clock at the receive that took the sample in
   bool valid = false;          // false: stale (no fresh sample this cycle) or joint not running
 };
 

@@ -72,7 +72,9 @@ void Cia402Master::receive(std::int64_t now_ns)
 
 void Cia402Master::dispatch(std::size_t bus, const CanFrame& frame, std::int64_t now_ns)
 {
-  if (frame.extended || frame.remote) {
+  // An error frame's id holds CAN_ERR_* class bits, not a COB-ID (0x084 would read as node 4's
+  // EMCY); the port has already folded it into its bus status.
+  if (frame.extended || frame.remote || frame.error) {
     return;
   }
   const std::uint32_t function = frame.id & 0x780u;
@@ -86,7 +88,7 @@ void Cia402Master::dispatch(std::size_t bus, const CanFrame& frame, std::int64_t
     std::uint8_t from = 0;
     NmtState state = NmtState::boot_up;
     if (decode_heartbeat(frame, from, state)) {
-      on_heartbeat(*drive, state, frame.timestamp_ns, bus);
+      on_heartbeat(*drive, state, now_ns, bus);
     }
   } else if (function == 0x080u) {
     std::uint8_t from = 0;
@@ -105,7 +107,7 @@ void Cia402Master::dispatch(std::size_t bus, const CanFrame& frame, std::int64_t
     if (decode_tpdo(layout, node, frame, drive->tpdo, parts)) {
       drive->parts_this_cycle |= parts;
       ++drive->frames_this_cycle;
-      drive->sample_stamp_ns = frame.timestamp_ns;
+      drive->sample_stamp_ns = now_ns;
       if ((parts & tpdo_part::kStatusAndPosition) != 0) {
         drive->power = decode_statusword(drive->tpdo.statusword);
       }

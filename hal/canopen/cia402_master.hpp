@@ -71,6 +71,9 @@ public:
   // Forgets all drive state: every drive waits for its boot-up again.
   void begin(std::int64_t now_ns);
   // Drains every port and updates the drives' state; ends the previous cycle's PDO accounting.
+  // Heartbeats and samples are stamped with now_ns, never with the port's frame timestamps: those
+  // run on the port's clock (CLOCK_REALTIME for SocketCAN), which supervision must not mix with
+  // the caller's.
   void receive(std::int64_t now_ns);
   // Sends this cycle's NMT/SDO setup traffic, RPDOs and SYNCs.
   void transmit(std::int64_t now_ns);

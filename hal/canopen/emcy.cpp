@@ -20,7 +20,7 @@ CanFrame encode_emcy(std::uint8_t node, const Emergency& emergency)
 
 bool decode_emcy(const CanFrame& frame, std::uint8_t& node, Emergency& emergency)
 {
-  if (frame.extended || frame.remote || frame.fd || frame.length != 8 || frame.id <= 0x080u ||
+  if (frame.extended || frame.remote || frame.error || frame.fd || frame.length != 8 || frame.id <= 0x080u ||
       frame.id > 0x080u + kMaxNodeId) {
     return false;
   }

@@ -8,7 +8,7 @@ namespace {
 
 bool is_plain_standard(const CanFrame& frame)
 {
-  return !frame.extended && !frame.remote && !frame.fd;
+  return !frame.extended && !frame.remote && !frame.fd && !frame.error;
 }
 
 }  // namespace

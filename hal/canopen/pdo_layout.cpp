@@ -39,7 +39,7 @@ std::int32_t get_i32(const CanFrame& frame, std::size_t at)
 
 bool is_pdo_shaped(const CanFrame& frame, PdoLayout layout)
 {
-  return !frame.extended && !frame.remote && frame.fd == (layout == PdoLayout::fd);
+  return !frame.extended && !frame.remote && !frame.error && frame.fd == (layout == PdoLayout::fd);
 }
 
 }  // namespace

@@ -176,6 +176,28 @@ TEST(Pdo, ClassicLayoutSplitsTheTpdo)
   EXPECT_EQ(encode_rpdo(PdoLayout::classic, 2, RpdoData{6, 5, 99}), bytes(0x202, {6, 0, 5, 0, 0, 0}));
 }
 
+// A SocketCAN error frame carries CAN_ERR_* class bits in its id (linux/can/error.h): CAN_ERR_CRTL
+// | CAN_ERR_BUSERROR is 0x084, with CAN_ERR_CNT 0x284, always 8 bytes. Decoded as CANopen, the first
+// would be node 4's EMCY and the second node 4's TPDO2.
+TEST(ErrorFrames, AreNeverDecodedAsCanopenMessages)
+{
+  CanFrame error = bytes(0x084, {0x00, 0x04, 0x00, 0x00, 0x00, 0x00, 0x10, 0x20});
+  error.error = true;
+  std::uint8_t node = 0;
+  Emergency e;
+  EXPECT_FALSE(decode_emcy(error, node, e));
+  error.id = 0x284;
+  TpdoData data;
+  std::uint8_t parts = 0;
+  EXPECT_FALSE(decode_tpdo(PdoLayout::classic, 4, error, data, parts));
+  CanFrame beat = bytes(0x704, {0x05});
+  beat.error = true;
+  NmtState state = NmtState::boot_up;
+  EXPECT_FALSE(decode_heartbeat(beat, node, state));
+  beat.error = false;
+  EXPECT_TRUE(decode_heartbeat(beat, node, state));
+}
+
 TEST(SetupSequence, MapsPdosInTheCia301Order)
 {
   SetupSequence steps;

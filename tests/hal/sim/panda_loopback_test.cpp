@@ -34,9 +34,37 @@ constexpr std::array<double, kPandaJoints> kComfort = {0.0, -std::numbers::pi / 
 
 using Customize = std::function<void(std::size_t, sim::SimulatedDriveConfig&)>;
 
+// Sits between the master and its loopback port: stamps received frames on another clock (as
+// SocketCAN stamps on CLOCK_REALTIME while the executive counts monotonic time) and delivers
+// injected frames first.
+class MasterSidePort final : public CanPort {
+public:
+  MasterSidePort(CanPort& port, std::int64_t clock_offset_ns) : port_(&port), clock_offset_ns_(clock_offset_ns) {}
+  CanIoResult send(const CanFrame& frame) override { return port_->send(frame); }
+  CanIoResult receive(CanFrame& frame) override
+  {
+    if (!injected_.empty()) {
+      frame = injected_.front();
+      injected_.erase(injected_.begin());
+      return CanIoResult::ok;
+    }
+    const CanIoResult result = port_->receive(frame);
+    frame.timestamp_ns += clock_offset_ns_;
+    return result;
+  }
+  [[nodiscard]] CanPortStatus status() const override { return port_->status(); }
+  [[nodiscard]] bool supports_fd() const override { return port_->supports_fd(); }
+  void inject(const CanFrame& frame) { injected_.push_back(frame); }
+
+private:
+  CanPort* port_;
+  std::int64_t clock_offset_ns_;
+  std::vector<CanFrame> injected_;
+};
+
 // The servo side and the simulated arm, stepped together under the virtual clock.
 struct PandaRig {
-  explicit PandaRig(const Customize& customize = {})
+  explicit PandaRig(const Customize& customize = {}, std::int64_t port_clock_offset_ns = 0)
       : network(canopen::kPandaBuses, canopen::kPandaDrives,
                 [&customize](std::size_t joint, sim::SimulatedDriveConfig& config) {
                   config.initial_position = kComfort[joint];
@@ -45,7 +73,10 @@ struct PandaRig {
                     customize(joint, config);
                   }
                 }),
-        joints(canopen::kPandaBuses, network.master_ports(), canopen::kPandaDrives, canopen::kPandaTiming)
+        ports{MasterSidePort(*network.master_ports()[0], port_clock_offset_ns),
+              MasterSidePort(*network.master_ports()[1], port_clock_offset_ns)},
+        port_pointers{&ports[0], &ports[1]},
+        joints(canopen::kPandaBuses, port_pointers, canopen::kPandaDrives, canopen::kPandaTiming)
   {
   }
 
@@ -90,6 +121,8 @@ struct PandaRig {
   }
 
   sim::LoopbackDriveNetwork network;
+  std::array<MasterSidePort, canopen::kPandaBuses.size()> ports;
+  std::array<CanPort*, canopen::kPandaBuses.size()> port_pointers;
   CanopenJointInterface<kPandaJoints> joints;
   States states{};
   Targets targets{};
@@ -278,6 +311,54 @@ TEST_F(PandaLoopback, HeartbeatLossIsDetectedAfterTheConsumerTimeout)
   EXPECT_GE(ticks, 15);
   EXPECT_LE(ticks, 27);
   EXPECT_EQ(rig_.joints.health(5).fault, JointFault::none);
+}
+
+// SocketCAN stamps frames on CLOCK_REALTIME (about 1.7e18 ns), the executive runs on monotonic
+// time from the run's start: supervision must use the caller's clock, or a lost heartbeat is never
+// noticed.
+TEST(PandaLoopbackPortClock, HeartbeatLossIsDetectedWhenThePortStampsOnAnotherClock)
+{
+  PandaRig rig({}, 1'700'000'000'000'000'000);
+  ASSERT_TRUE(rig.bring_up());
+  for (const JointState& state : rig.states) {
+    EXPECT_GT(state.stamp_ns, rig.t - 2 * kCycle);  // the caller's clock, not the port's
+    EXPECT_LE(state.stamp_ns, rig.t);
+  }
+  for (int k = 0; k < 30; ++k) {
+    rig.tick();
+  }
+  rig.network.drive(6).set_heartbeat_enabled(false);
+  int ticks = 0;
+  while (rig.joints.health(6).fault == JointFault::none && ticks < 100) {
+    rig.tick();
+    ++ticks;
+  }
+  EXPECT_EQ(rig.joints.health(6).fault, JointFault::heartbeat_lost);
+  EXPECT_GE(ticks, 15);
+  EXPECT_LE(ticks, 27);
+}
+
+// CAN_ERR_CRTL | CAN_ERR_BUSERROR (0x084, linux/can/error.h) is node 4's EMCY COB-ID, and 0x284 its
+// TPDO2's: an error frame on the bus must neither fault joint 4 nor overwrite its sample.
+TEST_F(PandaLoopback, ErrorFramesAreNotTakenForEmcyOrPdo)
+{
+  ASSERT_TRUE(rig_.bring_up());
+  CanFrame error;
+  error.error = true;
+  error.id = 0x084;
+  error.length = 8;
+  error.data = {0x00, 0x04, 0x00, 0x00, 0x00, 0x00, 0x10, 0x20};
+  rig_.ports[0].inject(error);
+  error.id = 0x284;
+  error.data = {0xFF, 0xFF, 0xFF, 0x7F, 0x00, 0x00, 0x00, 0x00};
+  rig_.ports[0].inject(error);
+  for (int k = 0; k < 5; ++k) {
+    rig_.tick();
+  }
+  EXPECT_EQ(rig_.joints.health(3).fault, JointFault::none);
+  EXPECT_EQ(rig_.joints.health(3).emcy_code, canopen::emcy_code::kNoError);
+  EXPECT_LT(std::abs(rig_.states[3].velocity), 1e-3);
+  EXPECT_TRUE(rig_.joints.ready());
 }
 
 TEST_F(PandaLoopback, QuickStopBringsDrivesToRestAndDisabled)
