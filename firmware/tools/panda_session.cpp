@@ -394,8 +394,12 @@ bool sent_by_master(const hal::CanFrame& frame)
   return node != 0 && (rpdo || function == hal::canopen::sdo_request_cob_id(0));
 }
 
-bool read_logs(std::span<const std::filesystem::path> files, std::vector<hal::CandumpRecord>& log, std::string& error)
+bool read_logs(std::span<const std::filesystem::path> files, std::vector<hal::CandumpRecord>& log, std::string& error,
+               std::uint64_t* dropped_frames)
 {
+  if (dropped_frames != nullptr) {
+    *dropped_frames = 0;
+  }
   for (const std::filesystem::path& path : files) {
     std::ifstream in(path);
     if (!in) {
@@ -407,6 +411,9 @@ bool read_logs(std::span<const std::filesystem::path> files, std::vector<hal::Ca
     if (read.status != hal::CandumpReadStatus::end_of_log) {
       error = path.string() + ": " + (read.message.empty() ? std::string("read error") : read.message);
       return false;
+    }
+    if (dropped_frames != nullptr) {
+      *dropped_frames += read.dropped_frames;
     }
     const auto file_records = std::span(log).subspan(first);
     const bool has_directions = std::any_of(file_records.begin(), file_records.end(), [](const hal::CandumpRecord& r) {

@@ -137,8 +137,10 @@ SessionResult run_session(Method method, CanBackend& backend, std::int64_t durat
 // Reads candump logs (one per bus, or one with all buses) into one record list; false with
 // "<file>: line N: <reason>" (or the open failure) in `error`. A file without any direction
 // suffix (plain candump -l on the bus) gets its directions from the CANopen identifiers: what the
-// master sends (NMT, SYNC, RPDOs, SDO requests) is tx, the rest rx.
-bool read_logs(std::span<const std::filesystem::path> files, std::vector<hal::CandumpRecord>& log, std::string& error);
+// master sends (NMT, SYNC, RPDOs, SDO requests) is tx, the rest rx. `dropped_frames`, if given,
+// receives the frames candump reported lost (its DROPCOUNT lines), summed over the files.
+bool read_logs(std::span<const std::filesystem::path> files, std::vector<hal::CandumpRecord>& log, std::string& error,
+               std::uint64_t* dropped_frames = nullptr);
 
 struct ReplayResult {
   SessionResult session;

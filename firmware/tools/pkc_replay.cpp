@@ -6,6 +6,7 @@
 
 #include "firmware/tools/panda_session.hpp"
 
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -69,9 +70,16 @@ int main(int argc, char** argv)
   }
   std::vector<pkc::hal::CandumpRecord> log;
   std::string error;
-  if (!read_logs(logs, log, error)) {
+  std::uint64_t dropped = 0;
+  if (!read_logs(logs, log, error, &dropped)) {
     std::fprintf(stderr, "pkc-replay: %s\n", error.c_str());
     return 2;
+  }
+  if (dropped > 0) {
+    std::fprintf(stderr,
+                 "pkc-replay: note: candump reported %llu dropped frame(s) in these logs; a difference where they were "
+                 "lost is the capture's, not the controller's\n",
+                 static_cast<unsigned long long>(dropped));
   }
   if (log.empty()) {
     std::fprintf(stderr, "pkc-replay: the logs hold no frames\n");

@@ -212,12 +212,35 @@ void append_hex(std::string& out, std::uint32_t value, int digits)
   }
 }
 
+// "DROPCOUNT: dropped <n> CAN frame[s] on '<interface>' socket (total drops <m>)", as can-utils
+// candump.c writes it into its log; false for any other line.
+bool parse_drop_count(std::string_view line, std::uint64_t& dropped)
+{
+  constexpr std::string_view kPrefix = "DROPCOUNT: dropped ";
+  constexpr std::string_view kUnit = " CAN frame";
+  if (line.substr(0, kPrefix.size()) != kPrefix) {
+    return false;
+  }
+  std::size_t i = kPrefix.size();
+  dropped = 0;
+  const std::size_t digits_from = i;
+  while (i < line.size() && line[i] >= '0' && line[i] <= '9' && i - digits_from < 10) {
+    dropped = dropped * 10 + static_cast<std::uint64_t>(line[i] - '0');
+    ++i;
+  }
+  return i > digits_from && line.substr(i, kUnit.size()) == kUnit;
+}
+
 }  // namespace
 
 CandumpLineResult parse_candump_line(std::string_view line, CandumpRecord& record)
 {
   while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) {
     line.remove_suffix(1);
+  }
+  std::uint64_t dropped = 0;
+  if (parse_drop_count(line, dropped)) {
+    return {CandumpLineStatus::drop_count, {}, dropped};
   }
   constexpr std::size_t kMaxFields = 4;
   std::array<std::string_view, kMaxFields> fields{};
@@ -325,18 +348,21 @@ CandumpReadResult CandumpReader::next(CandumpRecord& record)
     ++line_number_;
     CandumpLineResult parsed = parse_candump_line(line_, record);
     if (parsed.status == CandumpLineStatus::record) {
-      return {CandumpReadStatus::record, line_number_, {}};
+      return {CandumpReadStatus::record, line_number_, {}, dropped_frames_};
+    }
+    if (parsed.status == CandumpLineStatus::drop_count) {
+      dropped_frames_ += parsed.dropped_frames;
     }
     if (parsed.status == CandumpLineStatus::malformed) {
       return {CandumpReadStatus::malformed, line_number_,
-              "line " + std::to_string(line_number_) + ": " + parsed.message};
+              "line " + std::to_string(line_number_) + ": " + parsed.message, dropped_frames_};
     }
   }
   if (in_.bad()) {
     return {CandumpReadStatus::stream_error, line_number_,
-            "line " + std::to_string(line_number_ + 1) + ": the stream failed while reading"};
+            "line " + std::to_string(line_number_ + 1) + ": the stream failed while reading", dropped_frames_};
   }
-  return {CandumpReadStatus::end_of_log, line_number_, {}};
+  return {CandumpReadStatus::end_of_log, line_number_, {}, dropped_frames_};
 }
 
 CandumpReadResult read_candump_log(std::istream& in, std::vector<CandumpRecord>& records)

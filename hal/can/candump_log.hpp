@@ -7,6 +7,9 @@
 //   (1436509052.249713) can0 20000040#0000000000000000   error frame (CAN_ERR_FLAG set in the id)
 // Frame syntax from can-utils lib.c (sprint_canframe / parse_canframe); the optional " R"/" T"
 // direction suffix is the one newer can-utils tools and python-can's CanutilsLogWriter write.
+// candump -l also writes, when a socket lost frames (SO_RXQ_OVFL),
+//   DROPCOUNT: dropped 3 CAN frames on 'can0' socket (total drops 3)
+// which the reader skips and counts, as canplayer skips it.
 
 #include "hal/can/can_frame.hpp"
 
@@ -37,12 +40,14 @@ inline constexpr std::size_t kCandumpMaxInterfaceLength = 15;  // IFNAMSIZ - 1 (
 enum class CandumpLineStatus : std::uint8_t {
   record,     // the line held a frame
   blank,      // empty or whitespace only: skipped
+  drop_count, // candump's DROPCOUNT notice: no frame; dropped_frames says how many were lost
   malformed,  // see the message
 };
 
 struct CandumpLineResult {
   CandumpLineStatus status = CandumpLineStatus::blank;
   std::string message;  // why a line is malformed, e.g. "data has an odd number of hex digits"
+  std::uint64_t dropped_frames = 0;  // drop_count: the frames the capture lost at this point
 };
 
 // Parses one line (without or with its '\n'); never reads past line.
@@ -59,9 +64,10 @@ struct CandumpReadResult {
   CandumpReadStatus status = CandumpReadStatus::end_of_log;
   std::size_t line = 0;  // 1-based number of the line the record or the error is on
   std::string message;   // "line 7: data has an odd number of hex digits"
+  std::uint64_t dropped_frames = 0;  // sum of the DROPCOUNT notices read so far
 };
 
-// Reads records one at a time, skipping blank lines.
+// Reads records one at a time, skipping blank lines and counting DROPCOUNT notices.
 class CandumpReader {
 public:
   explicit CandumpReader(std::istream& in) : in_(in) {}
@@ -71,6 +77,7 @@ private:
   std::istream& in_;
   std::string line_;
   std::size_t line_number_ = 0;
+  std::uint64_t dropped_frames_ = 0;
 };
 
 // Reads a whole log; stops at the first malformed line (records before it are kept).

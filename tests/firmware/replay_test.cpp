@@ -199,6 +199,23 @@ TEST_F(ReplayTest, AMalformedLogLineGivesTheParsersLineNumberedError)
   EXPECT_EQ(error, file.string() + ": line 3: data has an odd number of hex digits");
 }
 
+TEST_F(ReplayTest, CandumpDropNoticesAreSkippedAndSummedOverTheLogs)
+{
+  const fs::path can0 = dir_ / "dropped-can0.log";
+  const fs::path can1 = dir_ / "dropped-can1.log";
+  write_lines(can0, {"(0000000000.021000) can0 701#00 R",
+                     "DROPCOUNT: dropped 2 CAN frames on 'can0' socket (total drops 2)",
+                     "(0000000000.022000) can0 702#00 R"});
+  write_lines(can1, {"DROPCOUNT: dropped 1 CAN frame on 'can1' socket (total drops 1)", "(0000000000.021000) can1 705#00 R"});
+  std::vector<hal::CandumpRecord> log;
+  std::string error;
+  std::uint64_t dropped = 0;
+  const std::vector<fs::path> files{can0, can1};
+  ASSERT_TRUE(read_logs(files, log, error, &dropped)) << error;
+  EXPECT_EQ(log.size(), 3U);
+  EXPECT_EQ(dropped, 3U);
+}
+
 #ifdef PKC_REPLAY_EXECUTABLE
 TEST_F(ReplayTest, TheToolExitsCleanlyWithStatusTwoOnAMalformedLine)
 {

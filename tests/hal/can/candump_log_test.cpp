@@ -258,6 +258,37 @@ TEST(CandumpReader, ContinuesAfterAMalformedLineWhenAskedForMore)
   EXPECT_EQ(reader.next(record).status, CandumpReadStatus::end_of_log);
 }
 
+// can-utils candump.c writes this notice into its -l log when a socket lost frames; canplayer skips
+// it. A capture with one must read to its end, and say how many frames it lost.
+TEST(CandumpLog, ReadsCandumpsDropCountNoticeAsNoFrame)
+{
+  CandumpRecord record;
+  const CandumpLineResult plural =
+      parse_candump_line("DROPCOUNT: dropped 3 CAN frames on 'can0' socket (total drops 3)\n", record);
+  EXPECT_EQ(plural.status, CandumpLineStatus::drop_count);
+  EXPECT_EQ(plural.dropped_frames, 3U);
+  const CandumpLineResult singular =
+      parse_candump_line("DROPCOUNT: dropped 1 CAN frame on 'can1' socket (total drops 4)", record);
+  EXPECT_EQ(singular.status, CandumpLineStatus::drop_count);
+  EXPECT_EQ(singular.dropped_frames, 1U);
+  EXPECT_EQ(parse_candump_line("DROPCOUNT: dropped many CAN frames", record).status, CandumpLineStatus::malformed);
+  EXPECT_EQ(parse_candump_line("DROPCOUNT: dropped 3 frames", record).status, CandumpLineStatus::malformed);
+}
+
+TEST(CandumpReader, SkipsAndCountsDropCountNoticesBetweenFrames)
+{
+  std::istringstream in("(1.000000) can0 123#00\n"
+                        "DROPCOUNT: dropped 2 CAN frames on 'can0' socket (total drops 2)\n"
+                        "(2.000000) can0 124#01\n"
+                        "DROPCOUNT: dropped 1 CAN frame on 'can0' socket (total drops 3)\n");
+  std::vector<CandumpRecord> records;
+  const CandumpReadResult result = read_candump_log(in, records);
+  EXPECT_EQ(result.status, CandumpReadStatus::end_of_log) << result.message;
+  EXPECT_EQ(result.dropped_frames, 3U);
+  ASSERT_EQ(records.size(), 2U);
+  EXPECT_EQ(records[1].frame.id, 0x124U);
+}
+
 TEST(CandumpWriter, WritesOneLinePerRecordAndRefusesInvalidOnes)
 {
   std::ostringstream out;
