@@ -70,7 +70,11 @@ private:
     const TaskSpec& spec = schedule_.task(TaskId::mpc);
     if ((t - t0_ns_ - spec.offset_ns) % spec.period_ns == 0) {
       ++releases_;
-      if (mpc_->release(t) != MpcRelease::skipped_busy) {
+      const MpcRelease release = mpc_->release(t);
+      if (release == MpcRelease::aborted_and_started) {
+        stats_.mpc_cycle.record(job_time_ns_);  // the aborted job, release to abort
+      }
+      if (release != MpcRelease::skipped_busy) {
         job_time_ns_ = 0;
       }
     }

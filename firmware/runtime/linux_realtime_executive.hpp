@@ -30,6 +30,9 @@ struct RealtimeSettings {
   RealtimeThreadConfig mpc{"pkc-mpc", 60, -1, 1024 * 1024, 128 * 1024};
   bool lock_memory = true;
   std::int64_t mpc_release_delay_ns = 200'000;  // after the boundary, so the servo's tick there came first
+  // How long the release waits, polling, for the servo's snapshot of the boundary tick when that
+  // tick runs late; after it the job predicts from the older snapshot.
+  std::int64_t mpc_snapshot_wait_ns = 2'000'000;
   int mpc_units_per_slice = 1;                  // clock checked between slices
   std::int64_t start_delay_ns = 5'000'000;      // time for both threads to be up before tick 0
 };
@@ -43,7 +46,7 @@ struct RealtimeRunReport {
   std::int64_t t0_ns = 0;               // CLOCK_MONOTONIC time of tick 0
   [[nodiscard]] bool degraded() const
   {
-    return servo_thread.status != ThreadStart::realtime || mpc_thread.status == ThreadStart::degraded ||
+    return servo_thread.status != ThreadStart::realtime || mpc_thread.status != ThreadStart::realtime ||
            memory.status != MemoryLock::locked;
   }
 };
@@ -109,6 +112,8 @@ public:
   }
 
 private:
+  static constexpr std::int64_t kSnapshotPollNs = 50'000;
+
   static void servo_body(void* self) { static_cast<LinuxRealtimeExecutive*>(self)->servo_loop(); }
   static void mpc_body(void* self) { static_cast<LinuxRealtimeExecutive*>(self)->mpc_loop(); }
 
@@ -141,13 +146,24 @@ private:
       if (servo_done_.load(std::memory_order_acquire)) {
         return;
       }
-      if (mpc_->release(time_base_ns_ + release) != MpcRelease::skipped_busy) {
+      // Released on the boundary tick's snapshot: an older one names the plan before the one the
+      // servo starts at the boundary, and the prediction would follow the wrong control.
+      const std::int64_t wait_until = report_.t0_ns + release + settings_.mpc_snapshot_wait_ns;
+      while (!mpc_->snapshot_ready(time_base_ns_ + release) && monotonic_ns() < wait_until) {
+        sleep_until(monotonic_ns() + kSnapshotPollNs);
+      }
+      const MpcRelease outcome = mpc_->release(time_base_ns_ + release);
+      if (outcome == MpcRelease::aborted_and_started) {
+        mpc_cycle_.record(job_time);  // the aborted job, release to abort
+      }
+      if (outcome != MpcRelease::skipped_busy) {
         job_time = 0;
       }
       const std::int64_t next_release = report_.t0_ns + release + spec.period_ns;
+      const auto task_now = [this] { return time_base_ns_ + (monotonic_ns() - report_.t0_ns); };
       while (mpc_->busy() && monotonic_ns() < next_release) {
         const std::int64_t start = monotonic_ns();
-        mpc_->step(settings_.mpc_units_per_slice, time_base_ns_ + (start - report_.t0_ns));  // slice start
+        mpc_->step(settings_.mpc_units_per_slice, task_now);  // a job done past its deadline is late
         const std::int64_t slice = monotonic_ns() - start;
         mpc_slice_.record(slice);
         job_time += slice;

@@ -29,6 +29,7 @@
 #include "firmware/tasks/timed_reference.hpp"
 
 #include <cstdint>
+#include <type_traits>
 
 namespace pkc::firmware {
 
@@ -90,9 +91,19 @@ public:
     return outcome;
   }
 
-  // Runs up to `units` work units; `now_ns` is when this slice ends (the completion time if the
-  // job completes in it). Returns the units used.
-  int step(int units, std::int64_t now_ns)
+  // Runs up to `units` work units; `slice_end_ns` is when this slice ends (the completion time if
+  // the job completes in it), as a backend that schedules slices knows in advance. Returns the
+  // units used.
+  int step(int units, std::int64_t slice_end_ns)
+  {
+    return step(units, [slice_end_ns] { return slice_end_ns; });
+  }
+
+  // The same, for a backend that can only read the time once the job completes: `now()` returns
+  // the task time in ns and is called at completion only.
+  template <typename Clock>
+    requires std::is_invocable_r_v<std::int64_t, Clock>
+  int step(int units, Clock now)
   {
     int used = 0;
     while (used < units && phase_ != Phase::idle) {
@@ -103,10 +114,19 @@ public:
       }
       const PlannerStatus status = planner_->step(1);
       if (status != PlannerStatus::running) {
-        finish(status, now_ns);
+        finish(status, now());
       }
     }
     return used;
+  }
+
+  // Whether the snapshot of the servo's tick at t_ns (or a later one) is there to be released on;
+  // a backend whose servo may run late checks this before release(t_ns). The tick at t publishes
+  // the state it commanded for t + h.
+  [[nodiscard]] bool snapshot_ready(std::int64_t t_ns)
+  {
+    snapshots_->update();
+    return snapshots_->front().t_ns >= t_ns + servo_.command.period_ns;
   }
 
   [[nodiscard]] bool busy() const { return phase_ != Phase::idle; }
@@ -173,6 +193,14 @@ private:
     if (missed_) {
       overruns_.record(Overrun{TaskId::mpc, job_cycle_, now_ns - deadline_ns_, false});
       return;  // no-plan bookkeeping was done at the deadline
+    }
+    if (now_ns > deadline_ns_) {
+      // Done after the deadline but before a release noticed (a backend that checks the clock only
+      // between slices): the plan would start in the past, so it is discarded like a missed one.
+      log_.record(now_ns, EventKind::mpc_deadline_miss, job_cycle_);
+      overruns_.record(Overrun{TaskId::mpc, job_cycle_, now_ns - deadline_ns_, false});
+      note_no_plan(deadline_ns_);
+      return;
     }
     const Plan& plan = planner_->plan();
     if (status == PlannerStatus::failed) {

@@ -127,6 +127,46 @@ TEST(MpcOverrun, AJobStillRunningAMajorFrameAfterItsDeadlineIsAbortedAndTheNextJ
   EXPECT_EQ(first_time(rig->mpc.log(), EventKind::mpc_aborted), 700 * kMs);
   EXPECT_EQ(rig->mpc.plans_published(), 8U);  // cycle 7's job ran from the abort on
   EXPECT_EQ(rig->servo.stop_reason(), StopReason::none);
+  EXPECT_EQ(rig->executive.stats().mpc_cycle.count(), 9U);  // the 8 completed jobs and the aborted one
+}
+
+// The Linux backend reads the clock only between slices, so a job can complete after its deadline
+// before the next release has looked: that is a miss too, and its plan (valid from a time already
+// past) is never published.
+TEST(MpcOverrun, AJobDoneAfterItsDeadlineBeforeAnyReleaseIsAMissAndItsPlanIsDiscarded)
+{
+  auto rig = scripted({});
+  ASSERT_TRUE(rig->started);
+  rig->servo.tick(0);
+  ASSERT_EQ(rig->mpc.release(0), MpcRelease::started);
+  while (rig->mpc.busy()) {
+    rig->mpc.step(1'000, [] { return 100 * kMs + 1; });
+  }
+  EXPECT_EQ(rig->mpc.plans_published(), 0U);
+  EXPECT_EQ(rig->mpc.deadline_misses(), 1U);
+  ASSERT_EQ(rig->mpc.overruns().total(), 1U);
+  EXPECT_EQ(rig->mpc.overruns()[0].by_ns, 1);
+  EXPECT_FALSE(rig->mpc.overruns()[0].aborted);
+  for (std::int64_t t = kMs; t <= 100 * kMs; t += kMs) {
+    rig->servo.tick(t);
+  }
+  ASSERT_EQ(rig->mpc.release(100 * kMs), MpcRelease::started);
+  while (rig->mpc.busy()) {
+    rig->mpc.step(1'000, [] { return 200 * kMs; });  // done exactly at its deadline: on time
+  }
+  EXPECT_EQ(rig->mpc.plans_published(), 1U);
+  EXPECT_EQ(rig->mpc.deadline_misses(), 1U);
+}
+
+TEST(MpcSnapshot, IsReadyOnceTheServoTickOfThatTimeHasRun)
+{
+  auto rig = scripted({});
+  ASSERT_TRUE(rig->started);
+  rig->servo.tick(0);
+  EXPECT_TRUE(rig->mpc.snapshot_ready(0));
+  EXPECT_FALSE(rig->mpc.snapshot_ready(kMs));
+  rig->servo.tick(kMs);
+  EXPECT_TRUE(rig->mpc.snapshot_ready(kMs));
 }
 
 // The stop decelerates every joint within its acceleration limit, then holds; the targets stay finite.

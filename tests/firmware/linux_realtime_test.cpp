@@ -37,5 +37,16 @@ TEST(LinuxRealtimeExecutive, RunsEveryServoTickAndEveryMpcReleaseEvenWhenDegrade
   }
 }
 
+TEST(RealtimeRunReport, IsDegradedWhenTheMpcThreadFailedToStart)
+{
+  linux_rt::RealtimeRunReport report;
+  report.servo_thread.status = linux_rt::ThreadStart::realtime;
+  report.mpc_thread.status = linux_rt::ThreadStart::realtime;
+  report.memory.status = linux_rt::MemoryLock::locked;
+  EXPECT_FALSE(report.degraded());
+  report.mpc_thread.status = linux_rt::ThreadStart::failed;
+  EXPECT_TRUE(report.degraded());
+}
+
 }  // namespace
 }  // namespace pkc::firmware
