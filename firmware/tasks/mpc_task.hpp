@@ -171,13 +171,21 @@ private:
   {
     const std::int64_t h = servo_.command.period_ns;
     for (int s = 0; s < steps && predicted_t_ns_ < deadline_ns_; ++s) {
-      evaluate_chain(*model_, predicted_.q, servo_.command.pseudo_inverse, derivatives_at(predicted_t_ns_), eval_);
+      if (evaluate_chain(*model_, predicted_.q, servo_.command.pseudo_inverse, derivatives_at(predicted_t_ns_), eval_) ==
+          PseudoInverseStatus::singular) {
+        abandon_prediction();
+        return;
+      }
       const Vec u = applied_control(predicted_t_ns_, eval_);
       predicted_ = next_command(*model_, eval_, predicted_, reference_.at(predicted_t_ns_), u, servo_.command, nullptr);
       predicted_t_ns_ += h;
     }
     if (predicted_t_ns_ >= deadline_ns_) {
-      evaluate_chain(*model_, predicted_.q, servo_.command.pseudo_inverse, derivatives_at(deadline_ns_), eval_);
+      if (evaluate_chain(*model_, predicted_.q, servo_.command.pseudo_inverse, derivatives_at(deadline_ns_), eval_) ==
+          PseudoInverseStatus::singular) {
+        abandon_prediction();
+        return;
+      }
       start_.t_ns = deadline_ns_;
       start_.state = predicted_;
       start_.u_applied = applied_control(deadline_ns_, eval_);
@@ -185,6 +193,15 @@ private:
       planner_->begin(start_, deadline_ns_);
       phase_ = Phase::planning;
     }
+  }
+
+  // The servo stops at a singular configuration (StopReason::singular); a prediction that reaches
+  // one has no J# to follow, so the job ends without a plan.
+  void abandon_prediction()
+  {
+    phase_ = Phase::idle;
+    log_.record(predicted_t_ns_, EventKind::mpc_failed, job_cycle_);
+    note_no_plan(deadline_ns_);
   }
 
   void finish(PlannerStatus status, std::int64_t now_ns)

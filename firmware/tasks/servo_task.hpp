@@ -193,7 +193,10 @@ private:
     } else {
       mode_ = ServoMode::plan;
     }
-    evaluate_chain(*model_, cmd_.q, settings_.command.pseudo_inverse, derivatives, eval_);
+    if (evaluate_chain(*model_, cmd_.q, settings_.command.pseudo_inverse, derivatives, eval_) ==
+        PseudoInverseStatus::singular) {
+      return StopReason::singular;  // J# would be the previous tick's: finite, and wrong
+    }
     u_ = covered ? interpolate(active(), t_ns) : settings_.fallback.control(*model_, eval_);  // seed eq. (11a)
     const TaskReference<M> ref = reference_.at(t_ns);
     task_position_error_ = (ref.pose.position - eval_.pose.position).norm();

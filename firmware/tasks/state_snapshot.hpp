@@ -22,6 +22,7 @@ enum class StopReason : std::uint8_t {
   following_error,      // |q_measured - q_commanded| above the threshold
   stale_plan,           // MPC plans expected but none has covered now for too long
   hal_fault,            // a joint reports a fault or is no longer enabled
+  singular,             // J J^T of the commanded configuration cannot be factored: no J#, no IK step
 };
 
 template <int N>

@@ -85,6 +85,8 @@ const char* stop_reason_name(StopReason reason)
     return "stale plan";
   case StopReason::hal_fault:
     return "HAL fault";
+  case StopReason::singular:
+    return "singular configuration";
   }
   return "unknown";
 }

@@ -4,6 +4,8 @@
 // Timeline with the defaults (MPC period T = 100 ms, 16 nodes at 100 ms): the plan of MPC cycle
 // c is published during [c T, (c+1) T), active from (c+1) T and covers up to (c+1) T + 1.5 s.
 
+#include "control/models/planar4.hpp"
+#include "control/trajectory/straight_line.hpp"
 #include "tests/firmware/panda_rig.hpp"
 #include "tests/firmware/scripted_planner.hpp"
 
@@ -213,6 +215,31 @@ TEST(SafetyMonitor, ANanJointReadingTriggersTheControlledStopAndNoNanReachesTheH
   rig->arm.set_reading_offset(1, std::numeric_limits<double>::quiet_NaN());
   rig->executive.run_frames(1);
   expect_controlled_stop(*rig, StopReason::non_finite, 2'000 * kMs);
+}
+
+// planar4 stretched out (q = 0) has J J^T singular: the servo must not step the IK with the J# of
+// an earlier configuration (or none at all), but stop.
+TEST(SafetyMonitor, ASingularConfigurationTriggersTheControlledStop)
+{
+  constexpr models::Planar4 planar = models::planar4();
+  using Line = StraightLineTrajectory<2>;
+  using Servo = ServoTask<4, 2, 4, 4, Line>;
+  TaskPose start;
+  start.position = Eigen::Vector3d(1.30, 0.0, 0.0);
+  const Line line(start, Eigen::Vector3d(1.0, 0.3, 0.0), 2.0);
+  test::IdealArm<4> arm({0.0, 0.0, 0.0, 0.0});
+  TripleBuffer<Servo::Plan> plans;
+  TripleBuffer<Servo::Snapshot> snapshots;
+  ServoSettings settings;
+  settings.expect_plans = false;
+  auto servo = std::make_unique<Servo>(planar, TimedReference<2, Line>{&line, 0}, settings, arm, plans, snapshots);
+  ASSERT_EQ(servo->start(0), ServoStartStatus::ok);
+  servo->tick(0);
+  EXPECT_EQ(servo->stop_reason(), StopReason::singular);
+  for (const hal::JointTarget& target : arm.last_targets()) {
+    EXPECT_EQ(target.position, 0.0);
+    EXPECT_EQ(target.velocity, 0.0);
+  }
 }
 
 TEST(SafetyMonitor, AFollowingErrorAboveTheThresholdTriggersTheControlledStop)
