@@ -3,7 +3,7 @@
 // solves the shooting problem over the receding horizon T_PKC = (K - 1) h_PKC with the in-house
 // SQP, starting from a predicted initial state, with the first control fixed to the one applied
 // last (continuity constraint), initialised from the ASC solution or from the previous plan
-// shifted by one node. The solve runs in bounded slices (step) so an executive can schedule it.
+// shifted to the new start (one node per MPC period of h_PKC; more after a failed cycle). The solve runs in bounded slices (step) so an executive can schedule it.
 
 #include "control/pkc/nullspace_plan.hpp"
 #include "control/pkc/shooting_problem.hpp"
@@ -11,13 +11,14 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <cstdint>
 
 namespace pkc {
 
 enum class InitialGuess {
   asc,              // ASC rollout u_k = -k_asc grad_q l(q_k) along the horizon (the seed's choice)
-  shifted_previous, // previous solution shifted by one node, last node repeated
+  shifted_previous, // previous solution shifted by the nodes between the two starts, last node repeated
   best_of_both,     // whichever of the two has the lower objective
 };
 
@@ -88,6 +89,7 @@ public:
       return status_;
     }
     solution_ = *x;
+    solution_t0_ = problem_.horizon().t0;
     has_previous_ = true;
     publish(*x);
     status_ = PlannerStatus::done;
@@ -147,11 +149,28 @@ private:
     }
   }
 
-  // Previous solution (u_2..u_K of the old horizon) shifted one node: old u_{k+1} -> new u_k.
+  // Nodes from the start of the last solution's horizon to this one's: 1 when the MPC period is
+  // h_PKC and every cycle solved, more after a failed one.
+  [[nodiscard]] int nodes_since_solution() const
+  {
+    const auto& hz = problem_.horizon();
+    return static_cast<int>(std::lround((hz.t0 - solution_t0_) / hz.h));
+  }
+
+  // Whether the last solution still covers part of this horizon beyond its first control.
+  [[nodiscard]] bool can_shift() const
+  {
+    const int s = nodes_since_solution();
+    return has_previous_ && s >= 0 && s < K - 1;
+  }
+
+  // The last solution (u_2..u_K of its horizon) shifted to this horizon: its node k + s becomes
+  // node k, s = nodes_since_solution(), the last node repeated.
   void shifted_guess(X& x) const
   {
+    const int s = nodes_since_solution();
     for (int k = 1; k < K; ++k) {
-      const int old_node = k + 1 < K ? k + 1 : K - 1;
+      const int old_node = k + s < K ? k + s : K - 1;
       x.template segment<N>((k - 1) * N) = solution_.template segment<N>((old_node - 1) * N);
     }
   }
@@ -168,7 +187,7 @@ private:
 
   void choose_initial_guess()
   {
-    const InitialGuess wanted = has_previous_ ? settings_.initial_guess : InitialGuess::asc;
+    const InitialGuess wanted = can_shift() ? settings_.initial_guess : InitialGuess::asc;
     if (wanted == InitialGuess::shifted_previous) {
       shifted_guess(x0_);
       guess_used_ = InitialGuess::shifted_previous;
@@ -206,6 +225,7 @@ private:
   X x0_ = X::Zero();
   X x_alt_ = X::Zero();
   X solution_ = X::Zero();
+  double solution_t0_ = 0.0;  // start of the horizon solution_ was solved for
   optim::Vector<Problem::num_inequality> g_scratch_;
   ChainEvaluation<N, M> eval_;
   Plan plan_{};

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -119,6 +120,27 @@ TEST(PredictiveController, SlicedSolveEqualsOneCallSolve)
   for (int k = 0; k < 15; ++k) {
     EXPECT_EQ(whole->plan().u[static_cast<std::size_t>(k)], sliced->plan().u[static_cast<std::size_t>(k)]);
   }
+}
+
+// After a failed cycle the next horizon starts two nodes after the last solved one: the shifted
+// guess must take the old solution from two nodes on, and a solution the horizon has outrun is no
+// guess at all.
+TEST(PredictiveController, TheShiftedGuessSkipsTheNodesOfACycleWithoutASolution)
+{
+  const Vec7 q0 = b3::start();
+  const StraightLineTrajectory<6> line = b3::trajectory();
+  auto controller = std::make_unique<Controller>(panda, kB3Cost, PkcSettings{}, b3_settings(InitialGuess::shifted_previous));
+  ASSERT_EQ(controller->solve(line, 3.0, q0, Vec7::Zero(), Vec7::Zero()), PlannerStatus::done);
+  const NullspacePlan<7, 15> solved = controller->plan();
+  controller->begin(line, 3.2, q0, Vec7::Zero(), solved.u[2]);
+  ASSERT_EQ(controller->guess_used(), InitialGuess::shifted_previous);
+  for (int k = 1; k < 15; ++k) {
+    const int old_node = std::min(k + 2, 14);
+    EXPECT_EQ(Vec7(controller->initial_guess().segment<7>((k - 1) * 7)), solved.u[static_cast<std::size_t>(old_node)])
+        << "node " << k;
+  }
+  controller->begin(line, 3.0 + 1.4, q0, Vec7::Zero(), solved.u[14]);  // 14 nodes on: nothing left to shift
+  EXPECT_EQ(controller->guess_used(), InitialGuess::asc);
 }
 
 }  // namespace
