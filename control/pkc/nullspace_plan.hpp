@@ -18,7 +18,8 @@ struct NullspacePlan {
   std::int64_t node_spacing_ns = 100'000'000;  // h_PKC
   int node_count = 0;           // nodes in use, <= K
   std::uint32_t sequence = 0;   // increases with every published plan
-  std::array<Eigen::Matrix<double, N, 1>, K> u{};
+  // Zero, not Eigen's uninitialised default: nodes past node_count are copied and compared too.
+  std::array<Eigen::Matrix<double, N, 1>, K> u = zero_controls();
 
   [[nodiscard]] std::int64_t end_ns() const
   {
@@ -28,6 +29,15 @@ struct NullspacePlan {
   {
     return node_count > 0 && t_ns >= start_ns && t_ns <= end_ns();
   }
+  static std::array<Eigen::Matrix<double, N, 1>, K> zero_controls()
+  {
+    std::array<Eigen::Matrix<double, N, 1>, K> zero;
+    for (auto& node : zero) {
+      node.setZero();
+    }
+    return zero;
+  }
+
   // Every control in use is finite (a plan with NaN or Inf must never reach the servo).
   [[nodiscard]] bool controls_finite() const
   {

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <new>
+
 namespace pkc {
 namespace {
 
@@ -19,6 +22,19 @@ Plan linear_plan()
     p.u[static_cast<std::size_t>(k)] = Eigen::Vector2d(0.5 * k, 2.0 - k);  // u linear in t
   }
   return p;
+}
+
+// Nodes past node_count are copied with the plan and compared bit for bit by the determinism
+// tests, so a new plan holds zeros, whatever the memory held before (here all bits set: NaN).
+TEST(NullspacePlan, StartsWithEveryControlZero)
+{
+  alignas(Plan) std::array<unsigned char, sizeof(Plan)> storage;
+  storage.fill(0xFF);
+  const Plan* plan = new (storage.data()) Plan();
+  for (const Eigen::Vector2d& u : plan->u) {
+    EXPECT_TRUE(u.isZero(0.0));
+  }
+  plan->~Plan();
 }
 
 TEST(NullspacePlanInterpolation, PassesThroughEveryNode)
