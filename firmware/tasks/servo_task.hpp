@@ -35,6 +35,9 @@ struct ServoSettings {
   bool expect_plans = true;                    // false: ASC/RMRC-only runs, no staleness check
   double following_error_max = 0.05;           // rad
   double joint_limit_margin = 0.02;            // rad a reading may exceed a limit by (encoder, lag)
+  // A measured joint speed above (1 + overspeed_margin) qd_max trips the monitor at once, instead
+  // of only once the drive has run 0.05 rad away from the command.
+  double overspeed_margin = 0.1;
   std::int64_t stale_plan_timeout_ns = 500'000'000;  // without a covering plan for this long: stop
 };
 
@@ -145,6 +148,9 @@ private:
       if (s.position > model_->q_max[j] + settings_.joint_limit_margin ||
           s.position < model_->q_min[j] - settings_.joint_limit_margin) {
         return StopReason::joint_out_of_limits;
+      }
+      if (std::abs(s.velocity) > (1.0 + settings_.overspeed_margin) * model_->qd_max[j]) {
+        return StopReason::overspeed;
       }
       if (std::abs(s.position - cmd_.q(i)) > settings_.following_error_max) {
         return StopReason::following_error;

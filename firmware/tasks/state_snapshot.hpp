@@ -20,6 +20,7 @@ enum class StopReason : std::uint8_t {
   non_finite,           // a non-finite measurement, plan value or computed command
   joint_out_of_limits,  // a joint reading beyond its limit (plus margin)
   following_error,      // |q_measured - q_commanded| above the threshold
+  overspeed,            // a measured joint speed above its limit (plus margin)
   stale_plan,           // MPC plans expected but none has covered now for too long
   hal_fault,            // a joint reports a fault or is no longer enabled
   singular,             // J J^T of the commanded configuration cannot be factored: no J#, no IK step

@@ -81,6 +81,8 @@ const char* stop_reason_name(StopReason reason)
     return "joint out of limits";
   case StopReason::following_error:
     return "following error";
+  case StopReason::overspeed:
+    return "joint overspeed";
   case StopReason::stale_plan:
     return "stale plan";
   case StopReason::hal_fault:

@@ -208,6 +208,18 @@ TEST(SafetyMonitor, AJointReadingOutsideItsLimitTriggersTheControlledStop)
   expect_controlled_stop(*rig, StopReason::joint_out_of_limits, 2'000 * kMs);
 }
 
+// A drive running away (here joint 2 read at 1.2 qd_max) trips the monitor in the tick it is seen,
+// long before its position is 0.05 rad off the command.
+TEST(SafetyMonitor, AMeasuredJointSpeedAboveItsLimitTriggersTheControlledStop)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  rig->executive.run_frames(2'000);
+  rig->arm.set_velocity_reading_offset(1, 1.2 * test::panda_model().qd_max[1]);
+  rig->executive.run_frames(1);
+  EXPECT_EQ(rig->servo.mode(), ServoMode::stopping);
+  expect_controlled_stop(*rig, StopReason::overspeed, 2'000 * kMs);
+}
+
 TEST(SafetyMonitor, ANanJointReadingTriggersTheControlledStopAndNoNanReachesTheHal)
 {
   auto rig = std::make_unique<test::PandaRig<>>();

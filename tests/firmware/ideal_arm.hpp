@@ -24,7 +24,8 @@ public:
   void read(std::int64_t now_ns, std::array<hal::JointState, N>& states) override
   {
     for (std::size_t i = 0; i < N; ++i) {
-      states[i] = hal::JointState{targets_[i].position + reading_offset_[i], targets_[i].velocity, now_ns, true};
+      states[i] = hal::JointState{targets_[i].position + reading_offset_[i],
+                                  targets_[i].velocity + velocity_reading_offset_[i], now_ns, true};
     }
   }
   void write(std::int64_t, const std::array<hal::JointTarget, N>& targets) override
@@ -43,6 +44,7 @@ public:
   [[nodiscard]] bool ready() const override { return ready_ && faulted_joint_ >= N; }
 
   void set_reading_offset(std::size_t joint, double offset) { reading_offset_[joint] = offset; }
+  void set_velocity_reading_offset(std::size_t joint, double offset) { velocity_reading_offset_[joint] = offset; }
   void set_fault(std::size_t joint) { faulted_joint_ = joint; }
   [[nodiscard]] const std::array<hal::JointTarget, N>& last_targets() const { return targets_; }
   [[nodiscard]] std::uint64_t writes() const { return writes_; }
@@ -50,6 +52,7 @@ public:
 private:
   std::array<hal::JointTarget, N> targets_{};
   std::array<double, N> reading_offset_{};
+  std::array<double, N> velocity_reading_offset_{};
   std::size_t faulted_joint_ = N;
   bool ready_ = true;
   std::uint64_t writes_ = 0;

@@ -177,7 +177,8 @@ std::string run_b3_manipulability(const BenchOptions& options)
 
   std::ostringstream md;
   md << "### B3 — receding-horizon PKC on the Panda (manipulability)\n\n";
-  md << "Velocity level, T_PKC = 1.5 s, h_PKC = 0.1 s (15 nodes, " << Controller::Problem::num_variables
+  md << "Velocity level, T_PKC = 1.5 s, h_PKC = 0.1 s as benchmarks.md words it: 15 nodes, so the last node is "
+        "1.4 s ahead (" << Controller::Problem::num_variables
      << " variables, " << Controller::Problem::num_inequality
      << " two-sided limit rows), MPC period "
         "100 ms, l = -l_MM + 0.001 l_u, position and velocity limits, continuity constraint. m0 = "
