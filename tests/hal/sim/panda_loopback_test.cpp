@@ -293,21 +293,28 @@ TEST_F(PandaLoopback, DriveFaultReportsEmcyAndResetsToOperationEnabled)
   EXPECT_EQ(rig_.joints.health(4).emcy_code, canopen::emcy_code::kNoError);
 }
 
+// Lets heartbeats run, then silences joint 7's; returns the ticks until the master reports it
+// lost (100 if never). The consumer timeout is 25 ms and the last heartbeat was up to 10 ms
+// before silencing, so detection takes 15..27 ticks.
+int ticks_until_joint_7_heartbeat_is_lost(PandaRig& rig)
+{
+  for (int k = 0; k < 30; ++k) {
+    rig.tick();
+  }
+  rig.network.drive(6).set_heartbeat_enabled(false);
+  int ticks = 0;
+  while (rig.joints.health(6).fault == JointFault::none && ticks < 100) {
+    rig.tick();
+    ++ticks;
+  }
+  EXPECT_EQ(rig.joints.health(6).fault, JointFault::heartbeat_lost);
+  return ticks;
+}
+
 TEST_F(PandaLoopback, HeartbeatLossIsDetectedAfterTheConsumerTimeout)
 {
   ASSERT_TRUE(rig_.bring_up());
-  // Let heartbeats run, then silence joint 7's; the consumer timeout is 25 ms.
-  for (int k = 0; k < 30; ++k) {
-    rig_.tick();
-  }
-  rig_.network.drive(6).set_heartbeat_enabled(false);
-  int ticks = 0;
-  while (rig_.joints.health(6).fault == JointFault::none && ticks < 100) {
-    rig_.tick();
-    ++ticks;
-  }
-  EXPECT_EQ(rig_.joints.health(6).fault, JointFault::heartbeat_lost);
-  // Last heartbeat was up to 10 ms before silencing; detection within 25 ms of it, so 15..27 ticks.
+  const int ticks = ticks_until_joint_7_heartbeat_is_lost(rig_);
   EXPECT_GE(ticks, 15);
   EXPECT_LE(ticks, 27);
   EXPECT_EQ(rig_.joints.health(5).fault, JointFault::none);
@@ -324,16 +331,7 @@ TEST(PandaLoopbackPortClock, HeartbeatLossIsDetectedWhenThePortStampsOnAnotherCl
     EXPECT_GT(state.stamp_ns, rig.t - 2 * kCycle);  // the caller's clock, not the port's
     EXPECT_LE(state.stamp_ns, rig.t);
   }
-  for (int k = 0; k < 30; ++k) {
-    rig.tick();
-  }
-  rig.network.drive(6).set_heartbeat_enabled(false);
-  int ticks = 0;
-  while (rig.joints.health(6).fault == JointFault::none && ticks < 100) {
-    rig.tick();
-    ++ticks;
-  }
-  EXPECT_EQ(rig.joints.health(6).fault, JointFault::heartbeat_lost);
+  const int ticks = ticks_until_joint_7_heartbeat_is_lost(rig);
   EXPECT_GE(ticks, 15);
   EXPECT_LE(ticks, 27);
 }
