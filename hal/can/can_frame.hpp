@@ -25,12 +25,15 @@ struct CanFrame {
   // the error class bits and data the details, as in linux/can/error.h; see can_error_frame.hpp.
   bool error = false;
   bool error_state_indicator = false;  // ESI: the transmitter was error passive (FD only)
+  // Classic CAN with 8 bytes: the raw DLC 9..15 on the wire, which also means 8 bytes (Linux
+  // can_frame.len8_dlc, CAN_CTRLMODE_CC_LEN8_DLC); 0 when the DLC was 8.
+  std::uint8_t len8_dlc = 0;
 
   friend bool operator==(const CanFrame& a, const CanFrame& b)
   {
     if (a.id != b.id || a.extended != b.extended || a.remote != b.remote || a.fd != b.fd ||
         a.bitrate_switch != b.bitrate_switch || a.length != b.length || a.error != b.error ||
-        a.error_state_indicator != b.error_state_indicator) {
+        a.error_state_indicator != b.error_state_indicator || a.len8_dlc != b.len8_dlc) {
       return false;
     }
     // A remote frame's length is the requested DLC; it carries no data.
@@ -54,6 +57,10 @@ struct CanFrame {
 // True when the frame can exist on a bus (or, for error frames, in a SocketCAN error report).
 [[nodiscard]] constexpr bool is_valid(const CanFrame& frame)
 {
+  if (frame.len8_dlc != 0 && (frame.fd || frame.error || frame.length != CanFrame::kClassicMaxLength ||
+                              frame.len8_dlc < 9 || frame.len8_dlc > 15)) {
+    return false;
+  }
   if (frame.error) {
     return !frame.extended && !frame.remote && !frame.fd && frame.id <= CanFrame::kExtendedIdMask &&
            frame.length <= CanFrame::kClassicMaxLength;

@@ -109,6 +109,16 @@ CandumpLineResult parse_timestamp(std::string_view field, std::int64_t& timestam
   return {CandumpLineStatus::record, {}};
 }
 
+// can-utils lib.c writes an 8-byte classic frame's raw DLC 9..15 after '_' (CC_DLC_DELIM) and,
+// parsing, keeps only a digit 9..F.
+constexpr char kRawDlcDelimiter = '_';
+
+std::uint8_t raw_dlc(char digit)
+{
+  const int v = hex_value(digit);
+  return v > CanFrame::kClassicMaxLength ? static_cast<std::uint8_t>(v) : std::uint8_t{0};
+}
+
 // Hex bytes with optional '.' separators, as parse_canframe accepts them.
 CandumpLineResult parse_data(std::string_view text, std::uint8_t max_length, CanFrame& frame)
 {
@@ -182,7 +192,12 @@ CandumpLineResult parse_frame(std::string_view field, CanFrame& frame)
       frame.length = static_cast<std::uint8_t>(rest[1] - '0');
       return {CandumpLineStatus::record, {}};
     }
-    return malformed("remote frame " + quoted(field) + " must end in 'R' or 'R<dlc 0..8>'");
+    if (rest.size() == 4 && rest[1] == '8' && rest[2] == kRawDlcDelimiter && hex_value(rest[3]) >= 0) {
+      frame.length = CanFrame::kClassicMaxLength;
+      frame.len8_dlc = raw_dlc(rest[3]);
+      return {CandumpLineStatus::record, {}};
+    }
+    return malformed("remote frame " + quoted(field) + " must end in 'R', 'R<dlc 0..8>' or 'R8_<raw dlc>'");
   }
   if (!rest.empty() && rest.front() == '#') {
     if (frame.error) {
@@ -202,7 +217,17 @@ CandumpLineResult parse_frame(std::string_view field, CanFrame& frame)
     }
     return data;
   }
-  return parse_data(rest, CanFrame::kClassicMaxLength, frame);
+  const std::size_t delimiter = rest.find(kRawDlcDelimiter);
+  CandumpLineResult data = parse_data(rest.substr(0, delimiter), CanFrame::kClassicMaxLength, frame);
+  if (data.status != CandumpLineStatus::record || delimiter == std::string_view::npos) {
+    return data;
+  }
+  if (frame.length != CanFrame::kClassicMaxLength || frame.error || delimiter + 2 != rest.size() ||
+      hex_value(rest[delimiter + 1]) < 0) {
+    return malformed("a raw DLC '_<hex digit>' follows 8 data bytes of a classic frame only, got " + quoted(field));
+  }
+  frame.len8_dlc = raw_dlc(rest[delimiter + 1]);
+  return data;
 }
 
 void append_hex(std::string& out, std::uint32_t value, int digits)
@@ -322,6 +347,10 @@ bool format_candump_line(std::int64_t timestamp_ns, std::string_view interface, 
     if (frame.length != 0) {
       out += static_cast<char>('0' + frame.length);
     }
+    if (frame.len8_dlc != 0) {
+      out += kRawDlcDelimiter;
+      append_hex(out, frame.len8_dlc, 1);
+    }
   } else {
     if (frame.fd) {
       const auto flags = static_cast<std::uint32_t>((frame.bitrate_switch ? kFdFlagBrs : 0U) |
@@ -331,6 +360,10 @@ bool format_candump_line(std::int64_t timestamp_ns, std::string_view interface, 
     }
     for (std::uint8_t i = 0; i < frame.length; ++i) {
       append_hex(out, frame.data[i], 2);
+    }
+    if (frame.len8_dlc != 0) {
+      out += kRawDlcDelimiter;
+      append_hex(out, frame.len8_dlc, 1);
     }
   }
   if (direction == CanDirection::rx) {

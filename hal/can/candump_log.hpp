@@ -3,6 +3,7 @@
 //   (1436509052.249713) can0 123#DEADBEEF        classic, standard id (3 hex digits)
 //   (1436509052.249713) can0 12345678#0011 T     extended id (8 hex digits), direction suffix
 //   (1436509052.249713) can0 321#R3              remote frame, optional DLC
+//   (1436509052.249713) can0 123#1122334455667788_9   8 bytes sent with the raw DLC 9..F (len8_dlc)
 //   (1436509052.249713) can0 123##1DEADBEEF      CAN FD: '##', flags nibble (1 = BRS, 2 = ESI), data
 //   (1436509052.249713) can0 20000040#0000000000000000   error frame (CAN_ERR_FLAG set in the id)
 // Frame syntax from can-utils lib.c (sprint_canframe / parse_canframe); the optional " R"/" T"

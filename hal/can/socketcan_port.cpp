@@ -201,6 +201,14 @@ CanIoResult SocketCanPort::send(const CanFrame& frame)
   if (!frame.remote) {
     std::memcpy(raw.data, frame.data.data(), frame.length);
   }
+  if (frame.len8_dlc != 0) {
+    // struct can_frame keeps the raw DLC where canfd_frame has a reserved byte; the kernel sends it
+    // only with CAN_CTRLMODE_CC_LEN8_DLC set on the interface.
+    can_frame classic{};
+    std::memcpy(&classic, &raw, CAN_MTU);
+    classic.len8_dlc = frame.len8_dlc;
+    std::memcpy(&raw, &classic, CAN_MTU);
+  }
   const std::size_t size = frame.fd ? CANFD_MTU : CAN_MTU;
   const ssize_t n = ::send(fd_, &raw, size, MSG_DONTWAIT | MSG_NOSIGNAL);
   if (n == static_cast<ssize_t>(size)) {
@@ -284,6 +292,13 @@ CanIoResult SocketCanPort::receive(CanFrame& frame)
     frame.timestamp_ns = timestamp_ns >= 0 ? timestamp_ns : realtime_now_ns();
     frame.length = raw.len;
     std::memcpy(frame.data.data(), raw.data, raw.len);
+    if (classic) {
+      can_frame as_classic{};
+      std::memcpy(&as_classic, &raw, CAN_MTU);
+      if (as_classic.len == CAN_MAX_DLEN && as_classic.len8_dlc > CAN_MAX_DLEN && as_classic.len8_dlc <= CAN_MAX_RAW_DLC) {
+        frame.len8_dlc = as_classic.len8_dlc;
+      }
+    }
     if ((raw.can_id & CAN_ERR_FLAG) != 0U) {
       frame.error = true;
       frame.id = raw.can_id & CAN_ERR_MASK;

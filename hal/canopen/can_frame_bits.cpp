@@ -180,7 +180,8 @@ FrameBits frame_bits(const CanFrame& frame, Stuffing stuffing)
       stream.push(Bit::zero);  // r1
     }
     stream.push(Bit::zero);  // r0
-    stream.push_value(std::min<std::uint8_t>(frame.length, 8), 4);
+    // DLC 9..15 also means 8 bytes; its bits are on the wire, and they change the stuffing.
+    stream.push_value(frame.len8_dlc != 0 ? frame.len8_dlc : std::min<std::uint8_t>(frame.length, 8), 4);
     push_data(stream, frame, length, stuffing);
     if (stuffing == Stuffing::worst_case) {
       for (int b = 0; b < 15; ++b) {

@@ -225,6 +225,9 @@ INSTANTIATE_TEST_SUITE_P(
                       MalformedCase{"NineClassicBytes", "(1.0) can0 123#001122334455667788", "more than 8"},
                       MalformedCase{"RemoteDlcAbove8", "(1.0) can0 123#R9", "remote frame"},
                       MalformedCase{"RemoteWithTrailingText", "(1.0) can0 123#RR", "remote frame"},
+                      MalformedCase{"RawDlcAfterFewerThan8Bytes", "(1.0) can0 123#1122_9", "raw DLC"},
+                      MalformedCase{"RawDlcWithTwoDigits", "(1.0) can0 123#1122334455667788_9A", "raw DLC"},
+                      MalformedCase{"RawDlcOnAnFdFrame", "(1.0) can0 123##01122334455667788_9", "invalid hex"},
                       MalformedCase{"FdWithoutFlags", "(1.0) can0 123##", "flags nibble"},
                       MalformedCase{"FdWithInvalidLength", "(1.0) can0 123##1000102030405060708090A", "not 11"},
                       MalformedCase{"RemoteErrorFrame", "(1.0) can0 20000004#R", "error frame cannot be a remote"},
@@ -256,6 +259,26 @@ TEST(CandumpReader, ContinuesAfterAMalformedLineWhenAskedForMore)
   EXPECT_EQ(second.line, 2U);
   EXPECT_EQ(record.timestamp_ns, 3'000'000'000);
   EXPECT_EQ(reader.next(record).status, CandumpReadStatus::end_of_log);
+}
+
+// can-utils lib.c: an 8-byte classic frame sent with DLC 9..15 (CAN_CTRLMODE_CC_LEN8_DLC) is
+// written "<data>_<raw dlc>", a remote one "R8_<raw dlc>"; a digit of 8 or less carries nothing.
+TEST(CandumpLog, KeepsTheRawDlcOfAnEightByteClassicFrame)
+{
+  const CandumpRecord data = parsed("(1436509052.249713) can0 123#1122334455667788_9");
+  EXPECT_EQ(data.frame.length, 8);
+  EXPECT_EQ(data.frame.len8_dlc, 9);
+  EXPECT_EQ(data.frame.data[7], 0x88);
+  EXPECT_EQ(formatted(data.timestamp_ns, "can0", data.frame), "(1436509052.249713) can0 123#1122334455667788_9\n");
+  const CandumpRecord remote = parsed("(1436509052.249713) can0 123#R8_F");
+  EXPECT_TRUE(remote.frame.remote);
+  EXPECT_EQ(remote.frame.length, 8);
+  EXPECT_EQ(remote.frame.len8_dlc, 15);
+  EXPECT_EQ(formatted(remote.timestamp_ns, "can0", remote.frame), "(1436509052.249713) can0 123#R8_F\n");
+  EXPECT_EQ(parsed("(1.0) can0 123#1122334455667788_5").frame.len8_dlc, 0);
+  CanFrame without = data.frame;
+  without.len8_dlc = 0;
+  EXPECT_FALSE(without == data.frame);
 }
 
 // can-utils candump.c writes this notice into its -l log when a socket lost frames; canplayer skips

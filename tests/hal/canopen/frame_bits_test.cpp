@@ -97,6 +97,15 @@ TEST(FrameBits, WorstCaseCoversEveryAlternatingBytePayload)
   EXPECT_GT(best_seen, frame_bits(f, Stuffing::none).total());
 }
 
+// A raw DLC of 9..15 still carries 8 bytes, but its four bits are the ones on the wire.
+TEST(FrameBits, AnEightByteFrameWithARawDlcAbove8StuffsItsDlcBits)
+{
+  CanFrame raw15 = frame(0x123, 8);
+  raw15.len8_dlc = 15;
+  EXPECT_EQ(frame_bits(raw15, Stuffing::none).total(), frame_bits(frame(0x123, 8), Stuffing::none).total());
+  EXPECT_NE(frame_bits(raw15, Stuffing::exact).total(), frame_bits(frame(0x123, 8), Stuffing::exact).total());
+}
+
 TEST(FrameDuration, UsesTheDataBitrateForTheDataPhase)
 {
   const FrameBits bits{32, 32};
