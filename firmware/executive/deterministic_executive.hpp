@@ -36,11 +36,17 @@ public:
     return t0_ns_ + static_cast<std::int64_t>(stats_.minor_frames) * schedule_.minor_frame_ns;
   }
 
-  void run_frames(std::int64_t frames)
+  // Runs nothing on a schedule that fails validate() (a zero period would divide by zero).
+  ScheduleStatus run_frames(std::int64_t frames)
   {
+    const ScheduleStatus status = schedule_.validate();
+    if (status != ScheduleStatus::ok) {
+      return status;
+    }
     for (std::int64_t f = 0; f < frames; ++f) {
       run_minor_frame();
     }
+    return status;
   }
 
   [[nodiscard]] const ExecutiveStats& stats() const { return stats_; }

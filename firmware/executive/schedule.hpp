@@ -28,6 +28,8 @@ enum class ScheduleStatus : std::uint8_t {
   major_frame_not_multiple_of_period,
   servo_not_highest_priority,
   budget_exceeds_period,
+  task_table_out_of_order,   // tasks[i].id must be TaskId i
+  mpc_without_work_budget,   // budget_work_units <= 0: the deterministic backend could never run it
 };
 
 struct Schedule {
@@ -61,11 +63,14 @@ struct Schedule {
         return ScheduleStatus::budget_exceeds_period;
       }
       if (static_cast<TaskId>(i) != t.id) {
-        return ScheduleStatus::bad_minor_frame;
+        return ScheduleStatus::task_table_out_of_order;
       }
     }
     if (task(TaskId::servo).priority <= task(TaskId::mpc).priority || task(TaskId::servo).period_ns != minor_frame_ns) {
       return ScheduleStatus::servo_not_highest_priority;
+    }
+    if (task(TaskId::mpc).budget_work_units <= 0) {
+      return ScheduleStatus::mpc_without_work_budget;
     }
     return ScheduleStatus::ok;
   }

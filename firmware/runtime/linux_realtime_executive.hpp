@@ -38,6 +38,7 @@ struct RealtimeSettings {
 };
 
 struct RealtimeRunReport {
+  ScheduleStatus schedule = ScheduleStatus::ok;  // not ok: nothing ran
   ThreadStartResult servo_thread;
   ThreadStartResult mpc_thread;
   MemoryLockResult memory;
@@ -78,10 +79,15 @@ public:
   {
   }
 
-  // Runs `frames` minor frames, then stops both threads. Blocks.
+  // Runs `frames` minor frames, then stops both threads. Blocks. On a schedule that fails
+  // validate() nothing runs and the report says why.
   RealtimeRunReport run_frames(std::int64_t frames)
   {
     report_ = RealtimeRunReport{};
+    report_.schedule = schedule_.validate();
+    if (report_.schedule != ScheduleStatus::ok) {
+      return report_;
+    }
     frames_ = frames;
     servo_done_.store(false, std::memory_order_relaxed);
     if (settings_.lock_memory) {

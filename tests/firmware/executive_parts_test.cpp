@@ -33,6 +33,16 @@ TEST(Schedule, RejectsAnMpcWithPriorityOverTheServo)
   EXPECT_EQ(s.validate(), ScheduleStatus::servo_not_highest_priority);
 }
 
+TEST(Schedule, RejectsATaskTableOutOfOrderAndAnMpcWithoutWorkUnits)
+{
+  Schedule swapped = default_schedule();
+  swapped.tasks[0].id = TaskId::mpc;
+  EXPECT_EQ(swapped.validate(), ScheduleStatus::task_table_out_of_order);
+  Schedule idle = default_schedule();
+  idle.tasks[1].budget_work_units = 0;
+  EXPECT_EQ(idle.validate(), ScheduleStatus::mpc_without_work_budget);
+}
+
 TEST(ExecutionStats, BucketsTileEveryDurationWithRelativeWidthAtMostOneSixteenth)
 {
   for (std::uint64_t d : {0ULL, 1ULL, 15ULL, 16ULL, 17ULL, 31ULL, 32ULL, 1000ULL, 123'456'789ULL, ~0ULL}) {

@@ -55,6 +55,19 @@ TEST(DeterministicExecutive, RunsTheServoTenThousandTimesAndTheMpcOneHundredTime
   EXPECT_EQ(exec.stats().mpc_work_units, 300U);
 }
 
+TEST(DeterministicExecutive, RunsNothingOnAScheduleThatFailsValidation)
+{
+  RecordingServo servo;
+  RecordingMpc mpc;
+  Schedule schedule = default_schedule();
+  schedule.tasks[1].period_ns = 0;  // would be a modulo by zero in every frame
+  const NullStopwatch watch;
+  DeterministicExecutive<RecordingServo, RecordingMpc, NullStopwatch> exec(schedule, servo, &mpc, watch, 0);
+  EXPECT_EQ(exec.run_frames(10), ScheduleStatus::period_not_on_minor_grid);
+  EXPECT_TRUE(servo.ticks.empty());
+  EXPECT_EQ(exec.stats().minor_frames, 0U);
+}
+
 TEST(DeterministicExecutive, HonoursAConfiguredMpcPeriodAndOffset)
 {
   RecordingServo servo;
