@@ -556,7 +556,9 @@ private:
         accept_trial();
         return evaluate_derivatives(problem, x_, grad_f_) ? SolveStatus::running : SolveStatus::non_finite;
       }
-      if (!tried_correction && e == Evaluation::ok) {
+      // Only after the full step: c(x + d) - A d is the correction's right-hand side, and its
+      // Armijo test is the full step's.
+      if (!tried_correction && trial == 0 && e == Evaluation::ok) {
         tried_correction = true;
         const SolveStatus soc = second_order_correction(problem, phi0, derivative);
         if (soc != SolveStatus::line_search_failed) {

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -282,6 +283,51 @@ TEST(SqpSolver, BacksOffFromPointsTheProblemCannotEvaluate)
   x0 << -3.0;  // the first full step x0 - grad = 5 cannot be evaluated
   ASSERT_EQ(solver.solve(problem, x0), SolveStatus::converged);
   EXPECT_NEAR(solver.x()(0), 1.0, 1e-8);
+}
+
+// min -x + 1000 max(0, x - 0.1)^2 s.t. y = 0, not evaluable for x > 0.5. From 0 the full step
+// (x = 1) cannot be evaluated and the quarter step is evaluable but rejected: the second-order
+// correction, built from c(x + d), must not be tried there.
+struct FencedKink {
+  static constexpr int num_variables = 2, num_equality = 1, num_inequality = 0;
+  int function_evaluations = 0;
+  void bounds(Vector<2>& l, Vector<2>& u) const
+  {
+    l.setConstant(-test::hs::inf);
+    u.setConstant(test::hs::inf);
+  }
+  bool evaluate_functions(const Vector<2>& x, double& f, Vector<1>& c, Vector<0>&)
+  {
+    ++function_evaluations;
+    const double over = std::max(0.0, x(0) - 0.1);
+    f = -x(0) + 1000.0 * over * over;
+    c(0) = x(1);
+    return x(0) <= 0.5;
+  }
+  bool evaluate_gradients(const Vector<2>& x, Vector<2>& gf, Matrix<1, 2>& dc, Matrix<0, 2>&)
+  {
+    gf(0) = -1.0 + 2000.0 * std::max(0.0, x(0) - 0.1);
+    gf(1) = 0.0;
+    dc << 0.0, 1.0;
+    return true;
+  }
+};
+
+TEST(SqpSolver, TriesTheSecondOrderCorrectionAfterTheFullStepOnly)
+{
+  int evaluations[2] = {0, 0};
+  for (const bool correction : {false, true}) {
+    FencedKink problem;
+    SqpSettings settings;
+    settings.second_order_correction = correction;
+    SqpSolver<FencedKink> solver{settings};
+    solver.start(problem, Vector<2>::Zero());
+    solver.step(problem, 1);
+    evaluations[correction ? 1 : 0] = problem.function_evaluations;
+    EXPECT_EQ(solver.report().second_order_corrections, 0);
+  }
+  EXPECT_GT(evaluations[0], 2);  // the full step, the rejected quarter step, ...
+  EXPECT_EQ(evaluations[1], evaluations[0]);
 }
 
 TEST(SqpSolver, BestFeasibleIterateMeetsTheFeasibilityTolerance)
