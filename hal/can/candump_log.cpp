@@ -347,10 +347,6 @@ bool format_candump_line(std::int64_t timestamp_ns, std::string_view interface, 
     if (frame.length != 0) {
       out += static_cast<char>('0' + frame.length);
     }
-    if (frame.len8_dlc != 0) {
-      out += kRawDlcDelimiter;
-      append_hex(out, frame.len8_dlc, 1);
-    }
   } else {
     if (frame.fd) {
       const auto flags = static_cast<std::uint32_t>((frame.bitrate_switch ? kFdFlagBrs : 0U) |
@@ -361,10 +357,10 @@ bool format_candump_line(std::int64_t timestamp_ns, std::string_view interface, 
     for (std::uint8_t i = 0; i < frame.length; ++i) {
       append_hex(out, frame.data[i], 2);
     }
-    if (frame.len8_dlc != 0) {
-      out += kRawDlcDelimiter;
-      append_hex(out, frame.len8_dlc, 1);
-    }
+  }
+  if (frame.len8_dlc != 0) {  // after "R8" or the 8 data bytes; is_valid rules it out elsewhere
+    out += kRawDlcDelimiter;
+    append_hex(out, frame.len8_dlc, 1);
   }
   if (direction == CanDirection::rx) {
     out += " R";
