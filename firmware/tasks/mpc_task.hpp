@@ -171,9 +171,7 @@ private:
   {
     const std::int64_t h = servo_.command.period_ns;
     for (int s = 0; s < steps && predicted_t_ns_ < deadline_ns_; ++s) {
-      if (evaluate_chain(*model_, predicted_.q, servo_.command.pseudo_inverse, derivatives_at(predicted_t_ns_), eval_) ==
-          PseudoInverseStatus::singular) {
-        abandon_prediction();
+      if (!evaluate_predicted_chain(predicted_t_ns_)) {
         return;
       }
       const Vec u = applied_control(predicted_t_ns_, eval_);
@@ -181,9 +179,7 @@ private:
       predicted_t_ns_ += h;
     }
     if (predicted_t_ns_ >= deadline_ns_) {
-      if (evaluate_chain(*model_, predicted_.q, servo_.command.pseudo_inverse, derivatives_at(deadline_ns_), eval_) ==
-          PseudoInverseStatus::singular) {
-        abandon_prediction();
+      if (!evaluate_predicted_chain(deadline_ns_)) {
         return;
       }
       start_.t_ns = deadline_ns_;
@@ -195,13 +191,19 @@ private:
     }
   }
 
-  // The servo stops at a singular configuration (StopReason::singular); a prediction that reaches
-  // one has no J# to follow, so the job ends without a plan.
-  void abandon_prediction()
+  // The chain at the predicted state, with the derivatives the servo needs at t. The servo stops at
+  // a singular configuration (StopReason::singular); a prediction that reaches one has no J# to
+  // follow, so the job ends there without a plan and this returns false.
+  bool evaluate_predicted_chain(std::int64_t t_ns)
   {
+    if (evaluate_chain(*model_, predicted_.q, servo_.command.pseudo_inverse, derivatives_at(t_ns), eval_) !=
+        PseudoInverseStatus::singular) {
+      return true;
+    }
     phase_ = Phase::idle;
     log_.record(predicted_t_ns_, EventKind::mpc_failed, job_cycle_);
     note_no_plan(deadline_ns_);
+    return false;
   }
 
   void finish(PlannerStatus status, std::int64_t now_ns)
