@@ -220,7 +220,7 @@ private:
   }
 
   // Each run has the whole iteration budget: a cold run after a rejected warm start is a solve
-  // of its own.
+  // of its own. A warm run that rejects its start returns solved with warm_accepted_ false.
   QpStatus run(const QpProblem<n, me, mi>& p, bool warm)
   {
     run_iterations_ = 0;
@@ -270,7 +270,7 @@ private:
         }
         const AddResult r = add_constraint(p, id, 1.0, true);
         if (r == AddResult::iteration_limit) {
-          return QpStatus::iteration_limit;
+          return QpStatus::solved;  // a start costing the whole budget is rejected: cold run
         }
       }
       for (int k = 0; k < q_; ++k) {

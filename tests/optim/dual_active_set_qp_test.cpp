@@ -241,6 +241,29 @@ TEST(DualActiveSetQp, TheColdRestartAfterARejectedWarmStartHasTheWholeIterationB
   EXPECT_LT((solver.d() - cold.d()).lpNorm<Eigen::Infinity>(), 1e-12);
 }
 
+// The remembered active set is larger than the whole budget of the next QP, whose inequalities
+// and bounds are all slack: the warm attempt runs out during its forced adds, and that rejects it
+// like a multiplier of the wrong sign, so the cold run still solves within the budget.
+TEST(DualActiveSetQp, AWarmStartThatExhaustsTheBudgetInItsForcedAddsIsRejectedAndSolvedCold)
+{
+  auto once = std::make_unique<SolvedOnce>(7);
+  RandomQp slack = once->qp;
+  slack.ci.array() -= 1e3;
+  slack.lower.setConstant(-inf);
+  slack.upper.setConstant(inf);
+  QpOptions warm;
+  warm.warm_start = true;
+  warm.max_iterations = me;  // the equalities only: what the cold solve needs
+  ASSERT_GT(once->solver.active_count(), warm.max_iterations);
+  DualActiveSetQp<n, me, mi>& solver = once->solver;
+  ASSERT_EQ(solver.solve(slack.view(), warm), QpStatus::solved);
+  EXPECT_FALSE(solver.warm_start_accepted());
+  EXPECT_EQ(solver.active_count(), me);
+  const Vector<n> stationarity = slack.H * solver.d() + slack.g + slack.Ae.transpose() * solver.lambda();
+  EXPECT_LT(stationarity.lpNorm<Eigen::Infinity>(), 1e-9);
+  EXPECT_LT((slack.Ae * solver.d() + slack.ce).lpNorm<Eigen::Infinity>(), 1e-12);
+}
+
 TEST(DualActiveSetQp, UnconstrainedMinimumSolvesTheNewtonSystem)
 {
   const RandomQp qp = make_random_qp(3);
