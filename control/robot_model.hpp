@@ -4,6 +4,7 @@
 // Per-call workspaces live elsewhere; this is constexpr data.
 
 #include <array>
+#include <limits>
 
 namespace pkc {
 
@@ -29,6 +30,15 @@ enum class TaskSpace {
   position_orientation,   // (x, y, z, omega_x, omega_y, omega_z): M = 6
 };
 
+// A limit the robot's data sheet does not give.
+template <int N>
+constexpr std::array<double, N> no_limit()
+{
+  std::array<double, N> a{};
+  a.fill(std::numeric_limits<double>::infinity());
+  return a;
+}
+
 template <int N, int M, int C>
 struct RobotModel {
   static constexpr int dof = N;
@@ -44,6 +54,7 @@ struct RobotModel {
   std::array<double, N> q_max{};
   std::array<double, N> qd_max{};
   std::array<double, N> qdd_max{};
+  std::array<double, N> qddd_max = no_limit<N>();  // jerk, rad/s^3
   std::array<double, N> q_comfort{};
   std::array<LinkCapsule, C> capsules{};
 

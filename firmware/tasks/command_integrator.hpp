@@ -28,6 +28,7 @@ template <int N>
 struct JointCommand {
   Eigen::Matrix<double, N, 1> q = Eigen::Matrix<double, N, 1>::Zero();
   Eigen::Matrix<double, N, 1> qd = Eigen::Matrix<double, N, 1>::Zero();
+  Eigen::Matrix<double, N, 1> qdd = Eigen::Matrix<double, N, 1>::Zero();  // of the step that led here
 };
 
 // Largest speed towards a limit `room` away from which the joint, stepping q += h qd and
@@ -40,9 +41,13 @@ inline double braking_speed_limit(double a, double h, double room)
   return std::max(0.0, std::sqrt(2.0 * a * room) - 0.5 * a * h);
 }
 
-// Per joint: the acceleration limit on the change of qd, then the velocity limit tightened so
-// that the joint can still brake to a standstill at its position limit, then the position limit
-// itself (a guard against rounding). Returns the number of joints whose value was changed.
+// Per joint, in the order of libfranka's limitRate: the jerk limit on the change of qdd and the
+// acceleration limit on the change of qd (both as a window on the new qd, so that a step no limit
+// touches keeps its qd bit for bit), then the velocity limit tightened so that the joint can
+// still brake to a standstill at its position limit, then the position limit itself (a guard
+// against rounding). Position comes first: where the braking bound cuts the speed, the step may
+// exceed the jerk limit, never the acceleration limit. Returns the number of joints whose value
+// was changed.
 template <int N, int M, int C>
 int apply_joint_limits(const RobotModel<N, M, C>& model, const JointCommand<N>& from, double h, JointCommand<N>& to)
 {
@@ -52,11 +57,16 @@ int apply_joint_limits(const RobotModel<N, M, C>& model, const JointCommand<N>& 
     const double a = model.qdd_max[j];
     const double q = from.q(i);
     const double dv = a * h;
+    const double dv_jerk = model.qddd_max[j] * h * h;
+    const double v_jerk = from.qd(i) + h * from.qdd(i);  // the new qd at an unchanged qdd
+    // |from.qdd| <= qdd_max, so v_jerk lies inside the acceleration window: never empty.
+    const double v_step_lo = std::max(from.qd(i) - dv, v_jerk - dv_jerk);
+    const double v_step_hi = std::min(from.qd(i) + dv, v_jerk + dv_jerk);
     const double room_up = std::max(0.0, model.q_max[j] - q);
     const double room_down = std::max(0.0, q - model.q_min[j]);
     const double v_hi = std::min(model.qd_max[j], braking_speed_limit(a, h, room_up));
     const double v_lo = std::max(-model.qd_max[j], -braking_speed_limit(a, h, room_down));
-    double qd = std::clamp(to.qd(i), from.qd(i) - dv, from.qd(i) + dv);
+    double qd = std::clamp(to.qd(i), std::min(v_step_lo, v_step_hi), v_step_hi);
     qd = std::clamp(qd, v_lo, v_hi);
     double q_next = q + h * qd;
     if (q_next > model.q_max[j] || q_next < model.q_min[j]) {
@@ -65,6 +75,7 @@ int apply_joint_limits(const RobotModel<N, M, C>& model, const JointCommand<N>& 
     }
     limited += qd != to.qd(i) ? 1 : 0;
     to.qd(i) = qd;
+    to.qdd(i) = (qd - from.qd(i)) / h;
     to.q(i) = q_next;
   }
   return limited;
@@ -91,16 +102,78 @@ JointCommand<N> next_command(const RobotModel<N, M, C>& model, const ChainEvalua
   return next;
 }
 
-// Decelerate every joint within its acceleration limit towards standstill, then hold.
+// Velocity change while the acceleration a ramps to zero at the jerk limit, dqdd = qddd_max h per
+// step, the step reaching zero included: h (|a| - dqdd) + h (|a| - 2 dqdd) + ... towards sign(a).
+inline double ramp_out_velocity(double a, double dqdd, double h)
+{
+  const double x = std::abs(a);
+  const double steps = std::ceil(x / dqdd) - 1.0;  // ramp steps with a non-zero acceleration
+  const double change = steps > 0.0 ? h * (steps * x - dqdd * steps * (steps + 1.0) / 2.0) : 0.0;
+  return a < 0.0 ? -change : change;
+}
+
+// One step of the controlled stop for one joint at (qd, qdd), returning the new qd: to standstill
+// with zero acceleration, the acceleration changing by at most dqdd per step and bounded by a.
+// Bang-bang on the jerk with the switching curve in its discrete form: the new acceleration puts
+// the state on the curve qd' + ramp_out_velocity(qdd') = 0 when it can, else brakes or releases
+// at the jerk limit; on the curve the ramp out ends at rest. The speed may change sign on the way
+// (a joint reversing under a large deceleration cannot stop at once within the jerk limit).
+inline double stopping_speed(double qd, double qdd, double a, double dqdd, double h)
+{
+  const double lo = std::max(qdd - dqdd, -a);
+  const double hi = std::min(qdd + dqdd, a);
+  const double landing = -qd / h;
+  if (landing >= lo && landing <= hi && std::abs(landing) <= dqdd) {
+    return 0.0;  // at rest after this step, and able to drop the acceleration to zero next
+  }
+  const auto end_speed = [&](double next) { return qd + h * next + ramp_out_velocity(next, dqdd, h); };
+  double next = lo;
+  if (end_speed(lo) < 0.0) {
+    next = hi;
+    if (end_speed(hi) > 0.0) {
+      double below = lo;  // end_speed increases with the new acceleration: bisect for its root
+      double above = hi;
+      for (int k = 0; k < 64; ++k) {
+        const double mid = 0.5 * (below + above);
+        if (mid <= below || mid >= above) {
+          break;
+        }
+        if (end_speed(mid) > 0.0) {
+          above = mid;
+        } else {
+          below = mid;
+        }
+      }
+      next = below;
+    }
+  }
+  return qd + h * next;
+}
+
+// The controlled stop: every joint to standstill within its acceleration and jerk limits, then
+// hold. Position first: where the joint could not brake in time for its position limit at the
+// jerk-limited rate (a stop begun close to the limit at the speed the tracking bound allows), it
+// brakes harder, within its acceleration limit. Without a jerk limit each joint decelerates at its
+// acceleration limit from the first step.
 template <int N, int M, int C>
 JointCommand<N> braking_command(const RobotModel<N, M, C>& model, const JointCommand<N>& cmd, double h)
 {
   JointCommand<N> next;
   for (int i = 0; i < N; ++i) {
     const auto j = static_cast<std::size_t>(i);
-    const double dv = model.qdd_max[j] * h;
-    next.qd(i) = cmd.qd(i) - std::clamp(cmd.qd(i), -dv, dv);
-    next.q(i) = std::clamp(cmd.q(i) + h * next.qd(i), model.q_min[j], model.q_max[j]);
+    const double a = model.qdd_max[j];
+    const double v = cmd.qd(i);
+    double qd = v - std::clamp(v, -a * h, a * h);
+    if (!std::isinf(model.qddd_max[j])) {
+      qd = stopping_speed(v, cmd.qdd(i), a, model.qddd_max[j] * h, h);
+      const double room_up = std::max(0.0, model.q_max[j] - cmd.q(i));
+      const double room_down = std::max(0.0, cmd.q(i) - model.q_min[j]);
+      qd = std::clamp(qd, -braking_speed_limit(a, h, room_down), braking_speed_limit(a, h, room_up));
+      qd = std::clamp(qd, v - a * h, v + a * h);
+    }
+    next.qd(i) = qd;
+    next.qdd(i) = (qd - v) / h;
+    next.q(i) = std::clamp(cmd.q(i) + h * qd, model.q_min[j], model.q_max[j]);
   }
   return next;
 }

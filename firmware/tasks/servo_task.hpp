@@ -6,7 +6,7 @@
 //
 // The IK runs on the commanded joint state (the drives close the joint loop, as in the seed's
 // simulation); measurements feed the monitor. The monitor's stop is controlled: every joint
-// decelerates within its acceleration limit, then holds; it latches. A non-finite value never
+// decelerates within its acceleration and jerk limits, then holds; it latches. A non-finite value never
 // reaches the HAL: a command is checked before it is committed, and a stop brakes from the last
 // finite command.
 
@@ -73,6 +73,7 @@ public:
       cmd_.q(i) = s.position;
     }
     cmd_.qd.setZero();
+    cmd_.qdd.setZero();
     t0_ns_ = t0_ns;
     mode_ = ServoMode::asc;
     stop_reason_ = StopReason::none;
@@ -221,7 +222,7 @@ private:
   void brake(std::int64_t t_ns)
   {
     cmd_ = braking_command(*model_, cmd_, static_cast<double>(settings_.command.period_ns) * 1e-9);
-    if (mode_ == ServoMode::stopping && cmd_.qd.isZero(0.0)) {
+    if (mode_ == ServoMode::stopping && cmd_.qd.isZero(0.0) && cmd_.qdd.isZero(0.0)) {
       mode_ = ServoMode::stopped;
       log_.record(t_ns, EventKind::stopped, static_cast<std::uint32_t>(stop_reason_));
     }

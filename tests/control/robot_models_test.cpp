@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <numbers>
 
 namespace pkc {
@@ -29,6 +30,9 @@ TEST(PandaModel, MatchesTheSpecTable)
   EXPECT_DOUBLE_EQ(m.q_max[5], 3.7525);
   EXPECT_DOUBLE_EQ(m.qd_max[4], 2.61);
   EXPECT_DOUBLE_EQ(m.qdd_max[1], 7.5);
+  EXPECT_DOUBLE_EQ(m.qddd_max[0], 7500.0);
+  EXPECT_DOUBLE_EQ(m.qddd_max[1], 3750.0);
+  EXPECT_DOUBLE_EQ(m.qddd_max[6], 10000.0);
   EXPECT_DOUBLE_EQ(m.q_comfort[3], -3 * pi / 4);
   EXPECT_EQ(m.capsules[4].from_frame, 5);
   EXPECT_EQ(m.capsules[4].to_frame, 7);
@@ -79,6 +83,7 @@ TEST(Planar4Model, MatchesTheSpecTable)
   EXPECT_DOUBLE_EQ(m.q_max[2], 2.967);
   EXPECT_DOUBLE_EQ(m.qd_max[0], 2.0);
   EXPECT_DOUBLE_EQ(m.qdd_max[3], 10.0);
+  EXPECT_EQ(m.qddd_max[3], std::numeric_limits<double>::infinity());  // the spec gives no jerk limit
   EXPECT_DOUBLE_EQ(m.q_comfort[1], 0.5);
   EXPECT_DOUBLE_EQ(m.capsules[3].radius, 0.04);
 }

@@ -8,6 +8,7 @@ pkc_add_test(firmware_runtime_test
   LIBS pkc_firmware)
 pkc_add_test(firmware_realtime_test SOURCES linux_realtime_test.cpp LIBS pkc_firmware_runtime LABELS concurrency)
 pkc_add_test(firmware_pkc_planner_test SOURCES pkc_planner_test.cpp LIBS pkc_firmware)
+pkc_add_test(firmware_command_integrator_test SOURCES command_integrator_test.cpp LIBS pkc_firmware)
 if(TARGET pkc_panda_session)
   pkc_add_test(firmware_replay_test SOURCES replay_test.cpp LIBS pkc_panda_session)
   target_compile_definitions(firmware_replay_test PRIVATE PKC_REPLAY_EXECUTABLE="$<TARGET_FILE:pkc-replay>")

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -171,20 +172,30 @@ TEST(MpcSnapshot, IsReadyOnceTheServoTickOfThatTimeHasRun)
   EXPECT_TRUE(rig->mpc.snapshot_ready(kMs));
 }
 
-// The stop decelerates every joint within its acceleration limit, then holds; the targets stay finite.
+// The stop decelerates every joint within its acceleration and jerk limits, then holds; the
+// targets stay finite. The stops here happen mid-trajectory, far from the position limits, where
+// nothing overrides the jerk limit.
 void expect_controlled_stop(test::PandaRig<>& rig, StopReason reason, std::int64_t stop_tick_ns)
 {
   EXPECT_EQ(rig.servo.stop_reason(), reason);
   EXPECT_EQ(first_time(rig.servo.log(), EventKind::safety_stop), stop_tick_ns);
   const models::Panda& model = test::panda_model();
+  constexpr double h = 1e-3;
   auto previous = rig.arm.last_targets();
+  std::array<double, 7> previous_qdd{};
+  for (std::size_t i = 0; i < 7; ++i) {
+    previous_qdd[i] = rig.servo.command().qdd(static_cast<int>(i));
+  }
   for (int f = 0; f < 500; ++f) {
     rig.executive.run_frames(1);
     const auto& now = rig.arm.last_targets();
     for (std::size_t i = 0; i < 7; ++i) {
       ASSERT_TRUE(std::isfinite(now[i].position) && std::isfinite(now[i].velocity));
-      // 1e-12: rounding of qd - clamp(qd, -a h, a h)
-      ASSERT_LE(std::abs(now[i].velocity - previous[i].velocity), model.qdd_max[i] * 1e-3 + 1e-12) << "joint " << i;
+      const double qdd = (now[i].velocity - previous[i].velocity) / h;
+      // 1e-9: rounding of the velocity differences divided by h
+      ASSERT_LE(std::abs(qdd), model.qdd_max[i] + 1e-9) << "frame " << f << " joint " << i;
+      ASSERT_LE(std::abs(qdd - previous_qdd[i]), model.qddd_max[i] * h + 1e-6) << "frame " << f << " joint " << i;
+      previous_qdd[i] = qdd;
     }
     previous = now;
   }

@@ -1,0 +1,135 @@
+// The joint limits of the command integrator: jerk, acceleration and braking bound while
+// tracking, and the jerk-limited controlled stop (Panda data: shared/spec/robots.md; planar4 has
+// no jerk limit).
+
+#include "control/models/panda.hpp"
+#include "control/models/planar4.hpp"
+#include "firmware/tasks/command_integrator.hpp"
+#include "optim/splitmix64.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace pkc::firmware {
+namespace {
+
+constexpr double h = 1e-3;
+constexpr models::Panda panda = models::panda();
+constexpr models::Planar4 planar = models::planar4();
+
+// Mid-range: far from every position limit, so that no braking bound acts.
+JointCommand<7> panda_at_rest()
+{
+  JointCommand<7> c;
+  for (int i = 0; i < 7; ++i) {
+    const auto j = static_cast<std::size_t>(i);
+    c.q(i) = 0.5 * (panda.q_min[j] + panda.q_max[j]);
+  }
+  return c;
+}
+
+TEST(JointLimits, AVelocityStepRampsTheAccelerationAtTheJerkLimitUpToTheAccelerationLimit)
+{
+  JointCommand<7> cmd = panda_at_rest();
+  for (int k = 1; k <= 5; ++k) {
+    JointCommand<7> next = cmd;
+    next.qd(1) = 1.0;  // joint 2: qdd_max 7.5, qddd_max 3750, so 3.75 rad/s^2 more per step
+    EXPECT_EQ(apply_joint_limits(panda, cmd, h, next), 1);
+    EXPECT_NEAR(next.qdd(1), std::min(3.75 * k, 7.5), 1e-9) << "step " << k;
+    EXPECT_EQ(next.qdd(0), 0.0);
+    cmd = next;
+  }
+}
+
+TEST(JointLimits, WithoutAJerkLimitAVelocityStepIsCutByTheAccelerationLimitAlone)
+{
+  JointCommand<4> cmd;
+  cmd.q << 0.0, 0.5, 0.5, 0.5;
+  JointCommand<4> next = cmd;
+  next.qd(0) = 1.0;
+  EXPECT_EQ(apply_joint_limits(planar, cmd, h, next), 1);
+  EXPECT_EQ(next.qd(0), 10.0 * h);
+  EXPECT_NEAR(next.qdd(0), 10.0, 1e-9);
+}
+
+// The window the limits leave is applied to qd itself: a step inside it is the IK's qd exactly.
+TEST(JointLimits, AStepInsideEveryLimitKeepsTheVelocityOfTheIkBitForBit)
+{
+  JointCommand<7> cmd = panda_at_rest();
+  cmd.qd(3) = 0.3;
+  cmd.qdd(3) = 2.0;
+  JointCommand<7> next = cmd;
+  next.qd(3) = 0.3 + h * 2.0 + 1.234e-4;  // 0.12 rad/s^2 more: a jerk of 123 rad/s^3
+  const double wanted = next.qd(3);
+  EXPECT_EQ(apply_joint_limits(panda, cmd, h, next), 0);
+  EXPECT_EQ(next.qd(3), wanted);
+}
+
+// A random moving state for every joint, mid-range: the stop brings each joint to rest with
+// zero acceleration, every step within the acceleration and the jerk limit, and then holds.
+TEST(ControlledStop, EndsAtRestWithinTheAccelerationAndJerkLimitsFromAnyMovingState)
+{
+  SplitMix64 rng(42);
+  for (int trial = 0; trial < 200; ++trial) {
+    JointCommand<7> cmd = panda_at_rest();
+    for (int i = 0; i < 7; ++i) {
+      const auto j = static_cast<std::size_t>(i);
+      const double scale = trial % 3 == 0 ? 1e-3 : 1.0;  // a third near standstill
+      cmd.qd(i) = scale * rng.uniform(-panda.qd_max[j], panda.qd_max[j]);
+      cmd.qdd(i) = rng.uniform(-panda.qdd_max[j], panda.qdd_max[j]);
+    }
+    int steps = 0;
+    while (!(cmd.qd.isZero(0.0) && cmd.qdd.isZero(0.0))) {
+      const JointCommand<7> next = braking_command(panda, cmd, h);
+      for (int i = 0; i < 7; ++i) {
+        const auto j = static_cast<std::size_t>(i);
+        ASSERT_LE(std::abs(next.qdd(i)), panda.qdd_max[j] * (1.0 + 1e-12)) << "trial " << trial << " joint " << i;
+        ASSERT_LE(std::abs(next.qdd(i) - cmd.qdd(i)), panda.qddd_max[j] * h * (1.0 + 1e-9))
+            << "trial " << trial << " joint " << i << " step " << steps;
+      }
+      cmd = next;
+      ASSERT_LT(++steps, 400) << "trial " << trial;  // 2.61 / 7.5 s at most, plus the ramps
+    }
+    const JointCommand<7> held = braking_command(panda, cmd, h);
+    EXPECT_EQ(held.q, cmd.q);
+    EXPECT_TRUE(held.qd.isZero(0.0));
+  }
+}
+
+// Begun at the speed the tracking bound allows just before a position limit, having just
+// accelerated up to it, a jerk-limited stop would still speed up and overrun the limit: the stop
+// brakes harder than the jerk limit, within the acceleration limit, and the joint stays inside.
+TEST(ControlledStop, BeforeAPositionLimitBrakesHarderThanTheJerkLimitAndStaysInside)
+{
+  JointCommand<7> cmd = panda_at_rest();
+  const double room = 0.05;
+  cmd.q(0) = panda.q_max[0] - room;
+  cmd.qd(0) = braking_speed_limit(panda.qdd_max[0], h, room);
+  cmd.qdd(0) = panda.qdd_max[0];
+  double largest_jerk_step = 0.0;
+  for (int k = 0; k < 400; ++k) {
+    const JointCommand<7> next = braking_command(panda, cmd, h);
+    ASSERT_LE(next.q(0), panda.q_max[0]);
+    ASSERT_LE(std::abs(next.qdd(0)), panda.qdd_max[0] * (1.0 + 1e-12));
+    largest_jerk_step = std::max(largest_jerk_step, std::abs(next.qdd(0) - cmd.qdd(0)));
+    cmd = next;
+  }
+  EXPECT_EQ(cmd.qd(0), 0.0);
+  EXPECT_GT(largest_jerk_step, panda.qddd_max[0] * h * 1.5);
+}
+
+TEST(ControlledStop, WithoutAJerkLimitDeceleratesAtTheAccelerationLimitFromTheFirstStep)
+{
+  JointCommand<4> cmd;
+  cmd.q << 0.0, 0.5, 0.5, 0.5;
+  cmd.qd << 1.0, -0.5, 0.005, 0.0;
+  const JointCommand<4> next = braking_command(planar, cmd, h);
+  EXPECT_EQ(next.qd(0), 1.0 - 10.0 * h);
+  EXPECT_EQ(next.qd(1), -0.5 + 10.0 * h);
+  EXPECT_EQ(next.qd(2), 0.0);
+  EXPECT_EQ(next.qd(3), 0.0);
+}
+
+}  // namespace
+}  // namespace pkc::firmware
