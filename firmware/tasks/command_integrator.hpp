@@ -41,13 +41,70 @@ inline double braking_speed_limit(double a, double h, double room)
   return std::max(0.0, std::sqrt(2.0 * a * room) - 0.5 * a * h);
 }
 
+// Velocity change while the acceleration a ramps to zero at the jerk limit, dqdd = qddd_max h per
+// step, the step reaching zero included: h (|a| - dqdd) + h (|a| - 2 dqdd) + ... towards sign(a).
+// Zero without a jerk limit (dqdd infinite).
+inline double ramp_out_velocity(double a, double dqdd, double h)
+{
+  const double x = std::abs(a);
+  const double steps = std::ceil(x / dqdd) - 1.0;  // ramp steps with a non-zero acceleration
+  const double change = steps > 0.0 ? h * (steps * x - dqdd * steps * (steps + 1.0) / 2.0) : 0.0;
+  return a < 0.0 ? -change : change;
+}
+
+// The largest acceleration in [lo, hi] for the next step from speed qd after which a ramp out at
+// the jerk limit ends at a speed qd + h a + ramp_out_velocity(a) <= target; lo if none does. That
+// end speed increases with a (slope h (1 + ramp steps)), so bisection finds it.
+inline double largest_acceleration_ending_below(double qd, double lo, double hi, double target, double dqdd, double h)
+{
+  const auto end_speed = [&](double a) { return qd + h * a + ramp_out_velocity(a, dqdd, h); };
+  if (end_speed(hi) <= target) {
+    return hi;
+  }
+  if (end_speed(lo) > target) {
+    return lo;
+  }
+  double below = lo;
+  double above = hi;
+  for (int k = 0; k < 64; ++k) {
+    const double mid = 0.5 * (below + above);
+    if (mid <= below || mid >= above) {
+      break;
+    }
+    if (end_speed(mid) > target) {
+      above = mid;
+    } else {
+      below = mid;
+    }
+  }
+  return below;
+}
+
+// The new speed, at most as far from qd as `wanted`, from which the joint can still level off at
+// |qd| <= qd_max within the jerk limit: approaching qd_max at full acceleration, the acceleration
+// must start to ramp out before the speed gets there (libfranka's limitRate caps it by the same
+// reasoning in continuous time). `lo` is the lowest acceleration of the step's window. The state
+// qd + ramp_out_velocity(qdd) within +-qd_max is kept from step to step: ramping out at the jerk
+// limit stays on it.
+inline double level_off_speed(double qd, double wanted, double lo, double hi, double qd_max, double dqdd, double h)
+{
+  const double a = (wanted - qd) / h;
+  if (qd + h * a + ramp_out_velocity(a, dqdd, h) > qd_max) {
+    return qd + h * largest_acceleration_ending_below(qd, lo, a, qd_max, dqdd, h);
+  }
+  if (qd + h * a + ramp_out_velocity(a, dqdd, h) < -qd_max) {  // the mirror image: -qd, -a
+    return qd - h * largest_acceleration_ending_below(-qd, -hi, -a, qd_max, dqdd, h);
+  }
+  return wanted;
+}
+
 // Per joint, in the order of libfranka's limitRate: the jerk limit on the change of qdd and the
 // acceleration limit on the change of qd (both as a window on the new qd, so that a step no limit
-// touches keeps its qd bit for bit), then the velocity limit tightened so that the joint can
-// still brake to a standstill at its position limit, then the position limit itself (a guard
-// against rounding). Position comes first: where the braking bound cuts the speed, the step may
-// exceed the jerk limit, never the acceleration limit. Returns the number of joints whose value
-// was changed.
+// touches keeps its qd bit for bit), the speed from which qd_max can be approached within the
+// jerk limit, then the velocity limit tightened so that the joint can still brake to a standstill
+// at its position limit, then the position limit itself (a guard against rounding). Position
+// comes first: where the braking bound cuts the speed, the step may exceed the jerk limit, never
+// the acceleration limit. Returns the number of joints whose value was changed.
 template <int N, int M, int C>
 int apply_joint_limits(const RobotModel<N, M, C>& model, const JointCommand<N>& from, double h, JointCommand<N>& to)
 {
@@ -67,6 +124,11 @@ int apply_joint_limits(const RobotModel<N, M, C>& model, const JointCommand<N>& 
     const double v_hi = std::min(model.qd_max[j], braking_speed_limit(a, h, room_up));
     const double v_lo = std::max(-model.qd_max[j], -braking_speed_limit(a, h, room_down));
     double qd = std::clamp(to.qd(i), std::min(v_step_lo, v_step_hi), v_step_hi);
+    if (!std::isinf(model.qddd_max[j])) {
+      const double dqdd = model.qddd_max[j] * h;
+      qd = level_off_speed(from.qd(i), qd, std::max(from.qdd(i) - dqdd, -a), std::min(from.qdd(i) + dqdd, a),
+                           model.qd_max[j], dqdd, h);
+    }
     qd = std::clamp(qd, v_lo, v_hi);
     double q_next = q + h * qd;
     if (q_next > model.q_max[j] || q_next < model.q_min[j]) {
@@ -102,16 +164,6 @@ JointCommand<N> next_command(const RobotModel<N, M, C>& model, const ChainEvalua
   return next;
 }
 
-// Velocity change while the acceleration a ramps to zero at the jerk limit, dqdd = qddd_max h per
-// step, the step reaching zero included: h (|a| - dqdd) + h (|a| - 2 dqdd) + ... towards sign(a).
-inline double ramp_out_velocity(double a, double dqdd, double h)
-{
-  const double x = std::abs(a);
-  const double steps = std::ceil(x / dqdd) - 1.0;  // ramp steps with a non-zero acceleration
-  const double change = steps > 0.0 ? h * (steps * x - dqdd * steps * (steps + 1.0) / 2.0) : 0.0;
-  return a < 0.0 ? -change : change;
-}
-
 // One step of the controlled stop for one joint at (qd, qdd), returning the new qd: to standstill
 // with zero acceleration, the acceleration changing by at most dqdd per step and bounded by a.
 // Bang-bang on the jerk with the switching curve in its discrete form: the new acceleration puts
@@ -126,34 +178,13 @@ inline double stopping_speed(double qd, double qdd, double a, double dqdd, doubl
   if (landing >= lo && landing <= hi && std::abs(landing) <= dqdd) {
     return 0.0;  // at rest after this step, and able to drop the acceleration to zero next
   }
-  const auto end_speed = [&](double next) { return qd + h * next + ramp_out_velocity(next, dqdd, h); };
-  double next = lo;
-  if (end_speed(lo) < 0.0) {
-    next = hi;
-    if (end_speed(hi) > 0.0) {
-      double below = lo;  // end_speed increases with the new acceleration: bisect for its root
-      double above = hi;
-      for (int k = 0; k < 64; ++k) {
-        const double mid = 0.5 * (below + above);
-        if (mid <= below || mid >= above) {
-          break;
-        }
-        if (end_speed(mid) > 0.0) {
-          above = mid;
-        } else {
-          below = mid;
-        }
-      }
-      next = below;
-    }
-  }
-  return qd + h * next;
+  return qd + h * largest_acceleration_ending_below(qd, lo, hi, 0.0, dqdd, h);
 }
 
 // The controlled stop: every joint to standstill within its acceleration and jerk limits, then
 // hold. Position first: where the joint could not brake in time for its position limit at the
-// jerk-limited rate (a stop begun close to the limit at the speed the tracking bound allows), it
-// brakes harder, within its acceleration limit. Without a jerk limit each joint decelerates at its
+// jerk-limited rate (a stop begun near the limit, close to the speed the tracking bound allows or
+// accelerating towards the limit), it brakes harder, within its acceleration limit. Without a jerk limit each joint decelerates at its
 // acceleration limit from the first step.
 template <int N, int M, int C>
 JointCommand<N> braking_command(const RobotModel<N, M, C>& model, const JointCommand<N>& cmd, double h)
@@ -178,10 +209,24 @@ JointCommand<N> braking_command(const RobotModel<N, M, C>& model, const JointCom
   return next;
 }
 
+// At rest and staying there: no speed, and no acceleration left for a jerk limit to ramp out
+// (without a jerk limit the braking step after a zero speed holds whatever the last step was).
+template <int N, int M, int C>
+bool at_rest(const RobotModel<N, M, C>& model, const JointCommand<N>& c)
+{
+  for (int i = 0; i < N; ++i) {
+    const bool ramping = !std::isinf(model.qddd_max[static_cast<std::size_t>(i)]) && c.qdd(i) != 0.0;
+    if (c.qd(i) != 0.0 || ramping) {
+      return false;
+    }
+  }
+  return true;
+}
+
 template <int N>
 bool all_finite(const JointCommand<N>& c)
 {
-  return c.q.allFinite() && c.qd.allFinite();
+  return c.q.allFinite() && c.qd.allFinite() && c.qdd.allFinite();
 }
 
 }  // namespace pkc::firmware

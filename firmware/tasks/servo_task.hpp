@@ -222,7 +222,7 @@ private:
   void brake(std::int64_t t_ns)
   {
     cmd_ = braking_command(*model_, cmd_, static_cast<double>(settings_.command.period_ns) * 1e-9);
-    if (mode_ == ServoMode::stopping && cmd_.qd.isZero(0.0) && cmd_.qdd.isZero(0.0)) {
+    if (mode_ == ServoMode::stopping && at_rest(*model_, cmd_)) {
       mode_ = ServoMode::stopped;
       log_.record(t_ns, EventKind::stopped, static_cast<std::uint32_t>(stop_reason_));
     }

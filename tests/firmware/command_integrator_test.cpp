@@ -53,6 +53,25 @@ TEST(JointLimits, WithoutAJerkLimitAVelocityStepIsCutByTheAccelerationLimitAlone
   EXPECT_NEAR(next.qdd(0), 10.0, 1e-9);
 }
 
+// Asked for more than qd_max at full acceleration, the joint levels off at qd_max with its
+// acceleration ramped out at the jerk limit, instead of being cut to qd_max in one step.
+TEST(JointLimits, ApproachesTheVelocityLimitWithinTheJerkLimit)
+{
+  JointCommand<7> cmd = panda_at_rest();
+  cmd.qd(1) = 2.0;
+  cmd.qdd(1) = 7.5;  // joint 2: qd_max 2.175, qdd_max 7.5, qddd_max 3750
+  for (int k = 0; k < 200; ++k) {
+    JointCommand<7> next = cmd;
+    next.qd(1) = 3.0;
+    apply_joint_limits(panda, cmd, h, next);
+    ASSERT_LE(next.qd(1), panda.qd_max[1]) << "step " << k;
+    ASSERT_LE(std::abs(next.qdd(1) - cmd.qdd(1)), 3750.0 * h * (1.0 + 1e-9)) << "step " << k;
+    cmd = next;
+  }
+  EXPECT_NEAR(cmd.qd(1), panda.qd_max[1], 1e-6);
+  EXPECT_NEAR(cmd.qdd(1), 0.0, 1e-6);
+}
+
 // The window the limits leave is applied to qd itself: a step inside it is the IK's qd exactly.
 TEST(JointLimits, AStepInsideEveryLimitKeepsTheVelocityOfTheIkBitForBit)
 {
@@ -110,6 +129,7 @@ TEST(ControlledStop, BeforeAPositionLimitBrakesHarderThanTheJerkLimitAndStaysIns
   double largest_jerk_step = 0.0;
   for (int k = 0; k < 400; ++k) {
     const JointCommand<7> next = braking_command(panda, cmd, h);
+    ASSERT_EQ(next.q(0), cmd.q(0) + h * next.qd(0)) << "the last-resort position clamp acted at step " << k;
     ASSERT_LE(next.q(0), panda.q_max[0]);
     ASSERT_LE(std::abs(next.qdd(0)), panda.qdd_max[0] * (1.0 + 1e-12));
     largest_jerk_step = std::max(largest_jerk_step, std::abs(next.qdd(0) - cmd.qdd(0)));
@@ -117,6 +137,30 @@ TEST(ControlledStop, BeforeAPositionLimitBrakesHarderThanTheJerkLimitAndStaysIns
   }
   EXPECT_EQ(cmd.qd(0), 0.0);
   EXPECT_GT(largest_jerk_step, panda.qddd_max[0] * h * 1.5);
+}
+
+// Without a jerk limit the stop is over in the step that reaches zero speed, as it always was;
+// with one, once the acceleration is zero too.
+TEST(ControlledStop, IsAtRestOnceNoSpeedAndNoAccelerationToRampOutRemain)
+{
+  JointCommand<4> planar_cmd;
+  planar_cmd.q << 0.0, 0.5, 0.5, 0.5;
+  planar_cmd.qd(0) = 0.0255;
+  int steps = 0;
+  while (!at_rest(planar, planar_cmd)) {
+    planar_cmd = braking_command(planar, planar_cmd, h);
+    ++steps;
+  }
+  EXPECT_EQ(steps, 3);  // 0.0255 -> 0.0155 -> 0.0055 -> 0
+  JointCommand<7> cmd = panda_at_rest();
+  cmd.qd(0) = 0.0255;
+  const JointCommand<7> next = braking_command(panda, cmd, h);
+  EXPECT_FALSE(at_rest(panda, next));
+  JointCommand<7> landed = next;
+  landed.qd(0) = 0.0;
+  EXPECT_FALSE(at_rest(panda, landed)) << "an acceleration is left to ramp out";
+  landed.qdd(0) = 0.0;
+  EXPECT_TRUE(at_rest(panda, landed));
 }
 
 TEST(ControlledStop, WithoutAJerkLimitDeceleratesAtTheAccelerationLimitFromTheFirstStep)
