@@ -5,6 +5,8 @@
 // last (continuity constraint), initialised from the ASC solution or from the previous plan
 // shifted to the new start (one node per MPC period of h_PKC; more after a failed cycle). The solve runs in bounded slices (step) so an executive can schedule it.
 
+#include "control/ik/nullspace_basis.hpp"
+#include "control/pkc/nullspace_basis_problem.hpp"
 #include "control/pkc/nullspace_plan.hpp"
 #include "control/pkc/shooting_problem.hpp"
 #include "optim/sqp_solver.hpp"
@@ -13,6 +15,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 namespace pkc {
 
@@ -31,19 +34,27 @@ struct PredictiveControllerSettings {
 
 enum class PlannerStatus { idle, running, done, failed };
 
-template <typename Model, int K, IkLevel Level, LimitRows Limits, typename Objective>
+// The SQP's variables: the N joint-space components of every control (the seed's), or their
+// R = N - M coordinates in a nullspace basis at the horizon's start (nullspace_basis_problem.hpp).
+enum class ControlCoordinates { joint_space, nullspace_basis };
+
+template <typename Model, int K, IkLevel Level, LimitRows Limits, typename Objective,
+          ControlCoordinates Coordinates = ControlCoordinates::joint_space>
 class PredictiveController {
 public:
   using Problem = ShootingProblem<Model, K, Level, Limits, true, Objective>;
   static constexpr int N = Model::dof;
   static constexpr int M = Model::task_dim;
+  static constexpr bool in_nullspace_basis = Coordinates == ControlCoordinates::nullspace_basis;
   using Vec = Eigen::Matrix<double, N, 1>;
   using X = typename Problem::X;
   using Plan = NullspacePlan<N, K>;
+  using Nlp = std::conditional_t<in_nullspace_basis, NullspaceBasisProblem<Problem, N - M>, Problem>;
 
   PredictiveController(const Model& model, const Objective& objective, const PkcSettings& pkc,
                        const PredictiveControllerSettings& settings)
-      : model_(model), pkc_(pkc), settings_(settings), problem_(model, objective, pkc), solver_(settings.sqp)
+      : model_(model), pkc_(pkc), settings_(settings), problem_(model, objective, pkc), coordinates_(problem_),
+        solver_(settings.sqp)
   {
   }
 
@@ -58,10 +69,19 @@ public:
     hz.u_previous = u_applied;
     hz.sample(trajectory);
     choose_initial_guess();
-    if (settings_.keep_hessian && has_previous_) {
-      solver_.start_warm(problem_, x0_);
+    if constexpr (in_nullspace_basis) {
+      if (!set_nullspace_basis(q0)) {
+        status_ = PlannerStatus::failed;
+        return;
+      }
+      coordinates_.to_coordinates(x0_, nlp_x0_);
     } else {
-      solver_.start(problem_, x0_);
+      nlp_x0_ = x0_;
+    }
+    if (settings_.keep_hessian && has_previous_) {
+      solver_.start_warm(nlp(), nlp_x0_);
+    } else {
+      solver_.start(nlp(), nlp_x0_);
     }
     status_ = solver_.status() == optim::SolveStatus::running ? PlannerStatus::running : PlannerStatus::failed;
   }
@@ -73,12 +93,12 @@ public:
     if (status_ != PlannerStatus::running) {
       return status_;
     }
-    const optim::SolveStatus s = solver_.step(problem_, iterations);
+    const optim::SolveStatus s = solver_.step(nlp(), iterations);
     if (s == optim::SolveStatus::running) {
       return status_;
     }
     last_solve_status_ = s;
-    const X* x = nullptr;
+    const typename Nlp::X* x = nullptr;
     if (s == optim::SolveStatus::converged) {
       x = &solver_.x();
     } else if (solver_.report().has_feasible_iterate) {
@@ -88,10 +108,14 @@ public:
       status_ = PlannerStatus::failed;
       return status_;
     }
-    solution_ = *x;
+    if constexpr (in_nullspace_basis) {
+      coordinates_.to_controls(*x, solution_);
+    } else {
+      solution_ = *x;
+    }
     solution_t0_ = problem_.horizon().t0;
     has_previous_ = true;
-    publish(*x);
+    publish(solution_);
     status_ = PlannerStatus::done;
     return status_;
   }
@@ -118,6 +142,34 @@ public:
 
 private:
   static constexpr auto at(int k) { return static_cast<std::size_t>(k); }
+
+  struct JointSpace {  // no coordinates to keep: the NLP is the shooting problem itself
+    explicit JointSpace(Problem&) {}
+  };
+
+  Nlp& nlp()
+  {
+    if constexpr (in_nullspace_basis) {
+      return coordinates_;
+    } else {
+      return problem_;
+    }
+  }
+
+  // The basis of this horizon: the nullspace at its initial state q0.
+  bool set_nullspace_basis(const Vec& q0)
+    requires in_nullspace_basis
+  {
+    if (evaluate_chain(model_, q0, pkc_.pseudo_inverse, Derivatives::none, eval_) == PseudoInverseStatus::singular) {
+      return false;
+    }
+    typename Nlp::Basis basis;
+    if (!nullspace_basis<N - M>(eval_.pinv.nullspace, basis)) {
+      return false;
+    }
+    coordinates_.set_basis(basis);
+    return true;
+  }
 
   // ASC rollout: u_k = -k_asc dl/dq (q_k) (with u_1 the fixed previous control).
   void asc_guess(X& x)
@@ -221,8 +273,10 @@ private:
   PkcSettings pkc_;
   PredictiveControllerSettings settings_;
   Problem problem_;
-  optim::SqpSolver<Problem> solver_;
+  std::conditional_t<in_nullspace_basis, Nlp, JointSpace> coordinates_;
+  optim::SqpSolver<Nlp> solver_;
   X x0_ = X::Zero();
+  typename Nlp::X nlp_x0_ = Nlp::X::Zero();  // x0_ in the SQP's variables
   X x_alt_ = X::Zero();
   X solution_ = X::Zero();
   double solution_t0_ = 0.0;  // start of the horizon solution_ was solved for

@@ -21,6 +21,9 @@ inline constexpr double asc_gain = 50.0;  // ASC u = k grad l_MM (scenarios.md)
 
 using Objective = WeightedObjective<7, 6, 6>;
 using Controller = PredictiveController<models::Panda, horizon_nodes, IkLevel::velocity, limits, Objective>;
+// The same PKC with one variable per node: the controls' coordinates in a nullspace basis.
+using NullspaceController = PredictiveController<models::Panda, horizon_nodes, IkLevel::velocity, limits, Objective,
+                                                 ControlCoordinates::nullspace_basis>;
 
 inline Eigen::Vector3d goal() { return {0.15, 0.55, 0.20}; }
 inline Eigen::Matrix<double, 7, 1> start() { return Eigen::Matrix<double, 7, 1>(models::panda().q_comfort.data()); }

@@ -86,9 +86,10 @@ struct PkcRun {
   Trace trace;
 };
 
+template <typename PkcController>
 PkcRun run_pkc(const StraightLineTrajectory<6>& line, InitialGuess guess, bool with_slsqp, const std::string& name)
 {
-  auto controller = std::make_unique<Controller>(panda, kCost, PkcSettings{}, b3::controller_settings(guess));
+  auto controller = std::make_unique<PkcController>(panda, kCost, PkcSettings{}, b3::controller_settings(guess));
   Motion motion(panda, kCost, PkcSettings{}, Vec7(panda.q_comfort.data()), 1e-3);
   PkcRun run;
   auto solve_hook = [&](int cycle, auto&& solve) {
@@ -101,9 +102,9 @@ PkcRun run_pkc(const StraightLineTrajectory<6>& line, InitialGuess guess, bool w
       ++run.failed;
     }
     if (with_slsqp) {
-      auto problem = std::make_unique<Controller::Problem>(controller->problem());
-      Controller::X x = controller->initial_guess();
-      NloptSlsqp<Controller::Problem> slsqp;
+      auto problem = std::make_unique<typename PkcController::Problem>(controller->problem());
+      typename PkcController::X x = controller->initial_guess();
+      NloptSlsqp<typename PkcController::Problem> slsqp;
       const auto t1 = std::chrono::steady_clock::now();
       const SlsqpResult r = slsqp.solve(*problem, x, 1e-9, 1e-9, 1000);
       run.slsqp_ms.push_back(ms_since(t1));
@@ -146,18 +147,26 @@ std::string run_b3_manipulability(const BenchOptions& options)
   const LocalRun rmrc = run_local(line, 0.0);
   const LocalRun asc = run_local(line, kAscGain);
 
+  // The joint-space variants first (the figures and the SLSQP comparison are theirs), then the
+  // same PKC in nullspace coordinates (SLSQP is compared on the joint-space problem only).
   struct Variant {
     std::string name;
     InitialGuess guess;
+    bool nullspace_basis;
   };
-  const std::vector<Variant> variants = {{"PKC (shifted warm start)", InitialGuess::shifted_previous},
-                                         {"PKC (ASC initial guess)", InitialGuess::asc}};
+  const std::vector<Variant> variants = {
+      {"PKC (shifted warm start)", InitialGuess::shifted_previous, false},
+      {"PKC (ASC initial guess)", InitialGuess::asc, false},
+      {"PKC, nullspace coordinates (shifted warm start)", InitialGuess::shifted_previous, true},
+      {"PKC, nullspace coordinates (ASC initial guess)", InitialGuess::asc, true}};
   const bool with_slsqp = options.wants("slsqp");
   std::vector<PkcRun> runs;
   for (const auto& v : variants) {
     PkcRun merged;
     for (int r = 0; r < options.repeat; ++r) {
-      PkcRun one = run_pkc(line, v.guess, with_slsqp, v.name + " run " + std::to_string(r + 1));
+      const std::string name = v.name + " run " + std::to_string(r + 1);
+      PkcRun one = v.nullspace_basis ? run_pkc<b3::NullspaceController>(line, v.guess, false, name)
+                                     : run_pkc<Controller>(line, v.guess, with_slsqp, name);
       if (r == 0) {
         merged = one;
       } else {
@@ -223,7 +232,7 @@ std::string run_b3_manipulability(const BenchOptions& options)
                    format(summarize(during_motion(runs[i].iterations, options.repeat)).mean, 2), runs[i].failed);
     add_timing_row("in-house SQP, " + variants[i].name + ", incl. the pre-motion plan", runs[i].solve_ms, iters,
                    runs[i].failed);
-    if (with_slsqp) {
+    if (with_slsqp && !variants[i].nullspace_basis) {
       add_timing_row("NLopt SLSQP, same MPC cycles", during_motion(runs[i].slsqp_ms, options.repeat),
                      format(summarize(during_motion(runs[i].slsqp_evaluations, options.repeat)).mean, 1) + " evals",
                      runs[i].slsqp_failed);
@@ -234,6 +243,9 @@ std::string run_b3_manipulability(const BenchOptions& options)
     MarkdownTable ratio({"initial guess", "median time ratio SLSQP / in-house (per cycle)", "p99 ratio",
                          "median objective gap in-house vs SLSQP"});
     for (std::size_t i = 0; i < variants.size(); ++i) {
+      if (variants[i].nullspace_basis) {
+        continue;
+      }
       std::vector<double> r;
       for (std::size_t c = 0; c < runs[i].solve_ms.size() && c < runs[i].slsqp_ms.size(); ++c) {
         r.push_back(runs[i].slsqp_ms[c] / runs[i].solve_ms[c]);

@@ -35,9 +35,10 @@ struct B3Run {
   int continuity_violations = 0;
 };
 
+template <typename PkcController = Controller>
 B3Run run_b3(InitialGuess guess)
 {
-  auto controller = std::make_unique<Controller>(panda, kB3Cost, PkcSettings{}, b3_settings(guess));
+  auto controller = std::make_unique<PkcController>(panda, kB3Cost, PkcSettings{}, b3_settings(guess));
   Motion motion(panda, kB3Cost, PkcSettings{}, b3::start(), 1e-3);
   const StraightLineTrajectory<6> line = b3::trajectory();
   B3Run run;
@@ -87,6 +88,19 @@ TEST(PredictiveControllerB3, AscInitialGuessReachesTheSameMotion)
   const B3Run asc = run_b3(InitialGuess::asc);
   EXPECT_EQ(asc.stats.failed_solves, 0);
   EXPECT_NEAR(asc.m_min / asc.m0, shifted.m_min / shifted.m0, 0.01);
+}
+
+// One variable per node instead of seven: the restriction to the nullspace at each horizon's
+// start costs nothing measurable in the executed motion (benchmark B3 times both).
+TEST(PredictiveControllerB3, InNullspaceCoordinatesExecutesTheSameMotion)
+{
+  const B3Run joint_space = run_b3(InitialGuess::shifted_previous);
+  const B3Run nullspace = run_b3<b3::NullspaceController>(InitialGuess::shifted_previous);
+  EXPECT_EQ(nullspace.stats.failed_solves, 0);
+  EXPECT_EQ(nullspace.continuity_violations, 0);
+  EXPECT_NEAR(nullspace.m_min / nullspace.m0, joint_space.m_min / joint_space.m0, 1e-3);
+  EXPECT_LT(nullspace.max_task_error, 2e-3);
+  EXPECT_LE(nullspace.max_speed_ratio, 1.0 + 1e-3);
 }
 
 TEST(PredictiveControllerB3, FirstControlOfEveryHorizonContinuesTheAppliedOne)

@@ -1,0 +1,39 @@
+#pragma once
+// An orthonormal basis Z (N x R) of the nullspace of J from its projector N = I - J# J (rank
+// R = N - M): Gram–Schmidt on the projector's columns, each time the column with the largest
+// remainder, so that the basis is well conditioned and the same for the same projector, bit for
+// bit. N Z = Z and J Z = 0 up to the projector's accuracy.
+
+#include <Eigen/Core>
+
+#include <cmath>
+
+namespace pkc {
+
+template <int R, int N>
+[[nodiscard]] bool nullspace_basis(const Eigen::Matrix<double, N, N>& projector, Eigen::Matrix<double, N, R>& basis)
+{
+  static_assert(R > 0 && R < N, "a redundant chain has a nullspace of dimension 1..N-1");
+  Eigen::Matrix<double, N, N> rest = projector;
+  for (int c = 0; c < R; ++c) {
+    int pick = 0;
+    double largest = -1.0;
+    for (int j = 0; j < N; ++j) {
+      const double norm = rest.col(j).squaredNorm();
+      if (norm > largest) {
+        largest = norm;
+        pick = j;
+      }
+    }
+    if (!(largest > 0.0) || !std::isfinite(largest)) {
+      return false;
+    }
+    basis.col(c) = rest.col(pick) / std::sqrt(largest);
+    for (int j = 0; j < N; ++j) {
+      rest.col(j) -= basis.col(c).dot(rest.col(j)) * basis.col(c);
+    }
+  }
+  return true;
+}
+
+}  // namespace pkc

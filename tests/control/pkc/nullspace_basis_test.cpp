@@ -1,0 +1,160 @@
+// Nullspace coordinates for the PKC: the basis of null(J), the shooting problem in those
+// coordinates (values and analytic derivatives against central differences), and the B3
+// controller solved in them.
+
+#include "control/ik/nullspace_basis.hpp"
+#include "control/models/panda.hpp"
+#include "control/models/planar4.hpp"
+#include "control/pkc/nullspace_basis_problem.hpp"
+#include "control/pkc/shooting_problem.hpp"
+#include "control/pkc/weighted_objective.hpp"
+#include "control/scenarios/panda_manipulability.hpp"
+#include "tests/control/pkc/test_horizon.hpp"
+#include "tests/control/random_configuration.hpp"
+#include "tests/support/allocation_counter.hpp"
+#include "tests/support/gradient_check.hpp"
+#include "tests/support/nlp_evaluation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+
+namespace pkc {
+namespace {
+
+constexpr auto panda = models::panda();
+constexpr auto planar = models::planar4();
+
+template <int R, int N, int M, int C>
+void expect_orthonormal_nullspace_basis(const RobotModel<N, M, C>& model, std::uint64_t seed)
+{
+  SplitMix64 rng(seed);
+  ChainEvaluation<N, M> e;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Matrix<double, N, 1> q = test::random_configuration(model, rng, 1e-2);
+    evaluate_chain(model, q, PseudoInverseSettings{}, Derivatives::none, e);
+    Eigen::Matrix<double, N, R> Z;
+    ASSERT_TRUE(nullspace_basis<R>(e.pinv.nullspace, Z));
+    EXPECT_LT((Z.transpose() * Z - Eigen::Matrix<double, R, R>::Identity()).template lpNorm<Eigen::Infinity>(), 1e-12);
+    EXPECT_LT((e.J * Z).template lpNorm<Eigen::Infinity>(), 1e-10);
+    EXPECT_LT((e.pinv.nullspace * Z - Z).template lpNorm<Eigen::Infinity>(), 1e-10);
+  }
+}
+
+TEST(NullspaceBasis, IsAnOrthonormalBasisOfTheNullspaceOfTheJacobian)
+{
+  expect_orthonormal_nullspace_basis<1>(panda, 11);
+  expect_orthonormal_nullspace_basis<2>(planar, 12);
+}
+
+TEST(NullspaceBasis, RefusesAProjectorWithoutTheRankOfANullspace)
+{
+  Eigen::Matrix<double, 4, 2> Z;
+  EXPECT_FALSE(nullspace_basis<2>(Eigen::Matrix4d::Zero().eval(), Z));
+}
+
+// A 6-node Panda horizon with the B3 limits and a cost with every term.
+using Objective = WeightedObjective<7, 6, 6>;
+using Shooting = ShootingProblem<models::Panda, 6, IkLevel::velocity, LimitRows{true, true, true}, true, Objective>;
+using InBasis = NullspaceBasisProblem<Shooting, 1>;
+
+struct Fixture {
+  Shooting shooting{panda, Objective{{4.0, 2.0, 1.0, -1.0, 0.3}}, PkcSettings{}};
+  InBasis problem{shooting};
+
+  Fixture()
+  {
+    test::set_up_horizon(shooting.horizon(), panda, Eigen::Vector3d(0.15, 0.55, 0.20), 6.0, 6);
+    ChainEvaluation<7, 6> e;
+    evaluate_chain(panda, shooting.horizon().q_initial, PseudoInverseSettings{}, Derivatives::none, e);
+    InBasis::Basis Z;
+    EXPECT_TRUE(nullspace_basis<1>(e.pinv.nullspace, Z));
+    problem.set_basis(Z);
+  }
+};
+
+InBasis::X random_coordinates(std::uint64_t seed)
+{
+  SplitMix64 rng(seed);
+  InBasis::X r;
+  for (int i = 0; i < InBasis::num_variables; ++i) {
+    r(i) = rng.uniform(-1.0, 1.0);
+  }
+  return r;
+}
+
+TEST(NullspaceBasisProblem, HasTheValuesOfTheShootingProblemAtTheControlsZr)
+{
+  auto fx = std::make_unique<Fixture>();
+  const InBasis::X r = random_coordinates(3);
+  Shooting::X u;
+  fx->problem.to_controls(r, u);
+  auto in_basis = std::make_unique<test::NlpEvaluation<InBasis>>();
+  auto joint = std::make_unique<test::NlpEvaluation<Shooting>>();
+  ASSERT_TRUE(in_basis->functions(fx->problem, r));
+  ASSERT_TRUE(joint->functions(fx->shooting, u));
+  EXPECT_EQ(in_basis->f, joint->f);
+  EXPECT_EQ(in_basis->g, joint->g);
+  InBasis::X back;
+  fx->problem.to_coordinates(u, back);
+  EXPECT_LT((back - r).lpNorm<Eigen::Infinity>(), 1e-15);
+}
+
+TEST(NullspaceBasisProblem, AnalyticDerivativesMatchCentralDifferences)
+{
+  auto fx = std::make_unique<Fixture>();
+  for (std::uint64_t seed = 5; seed < 8; ++seed) {
+    const InBasis::X r = random_coordinates(seed);
+    auto ev = std::make_unique<test::NlpEvaluation<InBasis>>();
+    ASSERT_TRUE(ev->functions(fx->problem, r));
+    ASSERT_TRUE(ev->gradients(fx->problem, r));
+    const InBasis::X numeric_grad = test::central_difference_gradient<InBasis::num_variables>(
+        [&](const InBasis::X& x) {
+          test::NlpEvaluation<InBasis> at;
+          EXPECT_TRUE(at.functions(fx->problem, x));
+          return at.f;
+        },
+        r);
+    EXPECT_LT(test::relative_error(ev->grad, numeric_grad, 1e-3), 1e-6) << "seed " << seed;
+    const auto numeric_dg = test::central_difference_jacobian<InBasis::num_inequality, InBasis::num_variables>(
+        [&](const InBasis::X& x, optim::Vector<InBasis::num_inequality>& g) {
+          test::NlpEvaluation<InBasis> at;
+          EXPECT_TRUE(at.functions(fx->problem, x));
+          g = at.g;
+        },
+        r);
+    EXPECT_LT(test::relative_error(ev->dg, numeric_dg, 1e-3), 1e-5) << "seed " << seed;
+    auto one_pass = std::make_unique<test::NlpEvaluation<InBasis>>();
+    ASSERT_TRUE(one_pass->one_pass(fx->problem, r));
+    EXPECT_EQ(one_pass->grad, ev->grad);
+    EXPECT_EQ(one_pass->dg, ev->dg);
+  }
+}
+
+// The B3 controller in nullspace coordinates: one variable per node; its plans move the arm like
+// the joint-space ones, and a warm horizon allocates nothing.
+TEST(NullspaceCoordinates, TheB3ControllerPlansInTheBasisAndAllocatesNothingWhenWarm)
+{
+  namespace b3 = scenarios::panda_manipulability;
+  using Vec7 = Eigen::Matrix<double, 7, 1>;
+  auto controller = std::make_unique<b3::NullspaceController>(panda, b3::objective(), PkcSettings{},
+                                                              b3::controller_settings(InitialGuess::shifted_previous));
+  static_assert(b3::NullspaceController::Nlp::num_variables == 14, "u_2..u_15, one coordinate each");
+  const StraightLineTrajectory<6> line = b3::trajectory();
+  const Vec7 q0 = b3::start();
+  ASSERT_EQ(controller->solve(line, 0.0, q0, Vec7::Zero(), Vec7::Zero()), PlannerStatus::done);
+  ChainEvaluation<7, 6> e;
+  evaluate_chain(panda, q0, PseudoInverseSettings{}, Derivatives::none, e);
+  for (int k = 1; k < 15; ++k) {
+    const Vec7& u = controller->plan().u[static_cast<std::size_t>(k)];
+    EXPECT_LT((e.pinv.nullspace * u - u).lpNorm<Eigen::Infinity>(), 1e-10) << "node " << k;
+  }
+  const Vec7 u_applied = controller->plan().u[1];
+  const test::NoHeapScope scope;
+  const PlannerStatus status = controller->solve(line, 0.1, q0, Vec7::Zero(), u_applied);
+  EXPECT_EQ(scope.allocations(), 0U);
+  EXPECT_EQ(status, PlannerStatus::done);
+}
+
+}  // namespace
+}  // namespace pkc
