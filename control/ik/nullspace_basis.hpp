@@ -2,7 +2,11 @@
 // An orthonormal basis Z (N x R) of the nullspace of J from its projector N = I - J# J (rank
 // R = N - M): Gram–Schmidt on the projector's columns, each time the column with the largest
 // remainder, so that the basis is well conditioned and the same for the same projector, bit for
-// bit. N Z = Z and J Z = 0 up to the projector's accuracy.
+// bit. N Z = Z and J Z = 0 up to the projector's accuracy; with a damped inverse
+// (pseudo_inverse.hpp) N is not exactly a projector, and J Z is small instead of zero. Of an
+// exact projector's columns, after c picks the remainders' squared norms sum to R - c, so the
+// largest is at least (R - c) / N: a remainder well below that means the projector has a lower
+// rank, and the basis is refused.
 
 #include <Eigen/Core>
 
@@ -25,7 +29,7 @@ template <int R, int N>
         pick = j;
       }
     }
-    if (!(largest > 0.0) || !std::isfinite(largest)) {
+    if (!(largest > 0.5 * (R - c) / N) || !std::isfinite(largest)) {
       return false;
     }
     basis.col(c) = rest.col(pick) / std::sqrt(largest);

@@ -1,12 +1,13 @@
 #pragma once
 // A shooting problem in nullspace coordinates: the control of every free node is u_k = Z r_k,
-// with Z an orthonormal basis (N x R) of the nullspace at the horizon's initial state, so that
-// the SQP has R = N - M variables per node instead of N (the Panda: 1 instead of 7). The dynamics
-// apply N(q_k) u_k as before, and l_u = |Z r|^2 / 2 = |r|^2 / 2. Of u, only the part in null(J)
-// moves the arm; the rest only costs l_u, so the optimum of the joint-space problem has no such
-// part, and along the horizon null(J(q_k)) turns away from Z only as far as the arm moves: this
-// problem is the joint-space one restricted to u_k in range(Z), a slightly larger optimum for a
-// model of the QP and the BFGS update R/N the size (measured in benchmark B3).
+// with Z an orthonormal basis (N x R, R = N - M) of the nullspace at the horizon's initial state,
+// so that the SQP has R variables per node instead of N (the Panda: 1 instead of 7). The dynamics
+// apply N(q_k) u_k as before, and l_u = |Z r|^2 / 2 = |r|^2 / 2. Where u enters the cost only
+// through l_u and the dynamics only through N(q) u (the objectives of this project, with an exact
+// projector), the part of u outside null(J) only costs l_u, so the joint-space optimum has none;
+// along the horizon null(J(q_k)) turns away from Z only as far as the arm moves. This problem is
+// the joint-space one restricted to u_k in range(Z): a slightly larger optimum, for a QP with R/N
+// the variables and a BFGS model (R/N)^2 the size (measured in benchmark B3).
 //
 // An NLP of the optim::SqpSolver interface around `Inner` (a ShootingProblem: controls only, no
 // bounds on them, limit rows two-sided): values pass through; derivatives are the inner ones

@@ -46,6 +46,11 @@ public:
   static constexpr int N = Model::dof;
   static constexpr int M = Model::task_dim;
   static constexpr bool in_nullspace_basis = Coordinates == ControlCoordinates::nullspace_basis;
+  // With one basis vector, the basis of the next horizon can differ from this one's only in sign,
+  // and flipping every coordinate leaves the kept BFGS model as it is. With more, the columns may
+  // turn or swap between horizons, and the warm model would need aligning first.
+  static_assert(!in_nullspace_basis || Model::dof - Model::task_dim == 1,
+                "nullspace coordinates across warm-started horizons need a one-dimensional nullspace");
   using Vec = Eigen::Matrix<double, N, 1>;
   using X = typename Problem::X;
   using Plan = NullspacePlan<N, K>;
@@ -57,6 +62,9 @@ public:
         solver_(settings.sqp)
   {
   }
+  // The nullspace coordinates refer to this object's problem_: a copy would solve the original's.
+  PredictiveController(const PredictiveController&) = delete;
+  PredictiveController& operator=(const PredictiveController&) = delete;
 
   // Starts the solve of the horizon beginning at t0 from the predicted state (q0, qd0), with u_applied
   // the control in force at t0 (it becomes u_1 of the new horizon).
@@ -68,12 +76,14 @@ public:
     hz.qd_initial = qd0;
     hz.u_previous = u_applied;
     hz.sample(trajectory);
-    choose_initial_guess();
     if constexpr (in_nullspace_basis) {
       if (!set_nullspace_basis(q0)) {
         status_ = PlannerStatus::failed;
         return;
       }
+    }
+    choose_initial_guess();
+    if constexpr (in_nullspace_basis) {
       coordinates_.to_coordinates(x0_, nlp_x0_);
     } else {
       nlp_x0_ = x0_;
@@ -237,18 +247,31 @@ private:
     return f;
   }
 
+  // In nullspace coordinates a guess is the projection Z Z^T u of its controls: the start the SQP
+  // gets, and what best_of_both compares.
+  void into_coordinates(X& x)
+  {
+    if constexpr (in_nullspace_basis) {
+      coordinates_.to_coordinates(x, nlp_x0_);
+      coordinates_.to_controls(nlp_x0_, x);
+    }
+  }
+
   void choose_initial_guess()
   {
     const InitialGuess wanted = can_shift() ? settings_.initial_guess : InitialGuess::asc;
     if (wanted == InitialGuess::shifted_previous) {
       shifted_guess(x0_);
+      into_coordinates(x0_);
       guess_used_ = InitialGuess::shifted_previous;
       return;
     }
     asc_guess(x0_);
+    into_coordinates(x0_);
     guess_used_ = InitialGuess::asc;
     if (wanted == InitialGuess::best_of_both) {
       shifted_guess(x_alt_);
+      into_coordinates(x_alt_);
       if (guess_objective(x_alt_) < guess_objective(x0_)) {
         x0_ = x_alt_;
         guess_used_ = InitialGuess::shifted_previous;

@@ -17,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 
 namespace pkc {
@@ -51,6 +52,12 @@ TEST(NullspaceBasis, RefusesAProjectorWithoutTheRankOfANullspace)
 {
   Eigen::Matrix<double, 4, 2> Z;
   EXPECT_FALSE(nullspace_basis<2>(Eigen::Matrix4d::Zero().eval(), Z));
+  const Eigen::Vector4d v = Eigen::Vector4d(1.0, 2.0, 3.0, 4.0).normalized();
+  const Eigen::Matrix4d rank_one = v * v.transpose();  // a second column would be rounding noise
+  EXPECT_FALSE(nullspace_basis<2>(rank_one, Z));
+  Eigen::Matrix<double, 4, 1> z;
+  ASSERT_TRUE(nullspace_basis<1>(rank_one, z));
+  EXPECT_NEAR(std::abs(z.col(0).dot(v)), 1.0, 1e-14);
 }
 
 // A 6-node Panda horizon with the B3 limits and a cost with every term.
@@ -154,6 +161,13 @@ TEST(NullspaceCoordinates, TheB3ControllerPlansInTheBasisAndAllocatesNothingWhen
   const PlannerStatus status = controller->solve(line, 0.1, q0, Vec7::Zero(), u_applied);
   EXPECT_EQ(scope.allocations(), 0U);
   EXPECT_EQ(status, PlannerStatus::done);
+  EXPECT_EQ(controller->plan().u[0], u_applied) << "the continuity constraint";
+  // The start the SQP got is the guess in the basis, and so is what initial_guess() shows.
+  evaluate_chain(panda, q0, PseudoInverseSettings{}, Derivatives::none, e);
+  for (int k = 0; k < 14; ++k) {
+    const Vec7 u = controller->initial_guess().segment<7>(7 * k);
+    EXPECT_LT((e.pinv.nullspace * u - u).lpNorm<Eigen::Infinity>(), 1e-10) << "node " << k + 1;
+  }
 }
 
 }  // namespace
