@@ -41,6 +41,20 @@ inline double braking_speed_limit(double a, double h, double room)
   return std::max(0.0, std::sqrt(2.0 * a * room) - 0.5 * a * h);
 }
 
+// The accelerations the next step may take: within qdd_max = a of zero and within dqdd =
+// qddd_max h of the last step's qdd (with dqdd infinite, the whole range). Never empty while
+// |qdd| <= a and dqdd > 0.
+struct AccelerationWindow {
+  double lo;
+  double hi;
+};
+
+inline AccelerationWindow acceleration_window(double qdd, double a, double dqdd)
+{
+  const double hi = std::min(qdd + dqdd, a);
+  return {std::min(std::max(qdd - dqdd, -a), hi), hi};
+}
+
 // Velocity change while the acceleration a ramps to zero at the jerk limit, dqdd = qddd_max h per
 // step, the step reaching zero included: h (|a| - dqdd) + h (|a| - 2 dqdd) + ... towards sign(a).
 // Zero without a jerk limit (dqdd infinite).
@@ -83,17 +97,18 @@ inline double largest_acceleration_ending_below(double qd, double lo, double hi,
 // The new speed, at most as far from qd as `wanted`, from which the joint can still level off at
 // |qd| <= qd_max within the jerk limit: approaching qd_max at full acceleration, the acceleration
 // must start to ramp out before the speed gets there (libfranka's limitRate caps it by the same
-// reasoning in continuous time). `lo` is the lowest acceleration of the step's window. The state
+// reasoning in continuous time). `window` is the step's acceleration window. The state
 // qd + ramp_out_velocity(qdd) within +-qd_max is kept from step to step: ramping out at the jerk
 // limit stays on it.
-inline double level_off_speed(double qd, double wanted, double lo, double hi, double qd_max, double dqdd, double h)
+inline double level_off_speed(double qd, double wanted, AccelerationWindow window, double qd_max, double dqdd, double h)
 {
   const double a = (wanted - qd) / h;
-  if (qd + h * a + ramp_out_velocity(a, dqdd, h) > qd_max) {
-    return qd + h * largest_acceleration_ending_below(qd, lo, a, qd_max, dqdd, h);
+  const double end_speed = qd + h * a + ramp_out_velocity(a, dqdd, h);
+  if (end_speed > qd_max) {
+    return qd + h * largest_acceleration_ending_below(qd, window.lo, a, qd_max, dqdd, h);
   }
-  if (qd + h * a + ramp_out_velocity(a, dqdd, h) < -qd_max) {  // the mirror image: -qd, -a
-    return qd - h * largest_acceleration_ending_below(-qd, -hi, -a, qd_max, dqdd, h);
+  if (end_speed < -qd_max) {  // the mirror image: -qd, -a
+    return qd - h * largest_acceleration_ending_below(-qd, -window.hi, -a, qd_max, dqdd, h);
   }
   return wanted;
 }
@@ -113,21 +128,15 @@ int apply_joint_limits(const RobotModel<N, M, C>& model, const JointCommand<N>& 
     const auto j = static_cast<std::size_t>(i);
     const double a = model.qdd_max[j];
     const double q = from.q(i);
-    const double dv = a * h;
-    const double dv_jerk = model.qddd_max[j] * h * h;
-    const double v_jerk = from.qd(i) + h * from.qdd(i);  // the new qd at an unchanged qdd
-    // |from.qdd| <= qdd_max, so v_jerk lies inside the acceleration window: never empty.
-    const double v_step_lo = std::max(from.qd(i) - dv, v_jerk - dv_jerk);
-    const double v_step_hi = std::min(from.qd(i) + dv, v_jerk + dv_jerk);
+    const double dqdd = model.qddd_max[j] * h;
+    const AccelerationWindow window = acceleration_window(from.qdd(i), a, dqdd);
     const double room_up = std::max(0.0, model.q_max[j] - q);
     const double room_down = std::max(0.0, q - model.q_min[j]);
     const double v_hi = std::min(model.qd_max[j], braking_speed_limit(a, h, room_up));
     const double v_lo = std::max(-model.qd_max[j], -braking_speed_limit(a, h, room_down));
-    double qd = std::clamp(to.qd(i), std::min(v_step_lo, v_step_hi), v_step_hi);
-    if (!std::isinf(model.qddd_max[j])) {
-      const double dqdd = model.qddd_max[j] * h;
-      qd = level_off_speed(from.qd(i), qd, std::max(from.qdd(i) - dqdd, -a), std::min(from.qdd(i) + dqdd, a),
-                           model.qd_max[j], dqdd, h);
+    double qd = std::clamp(to.qd(i), from.qd(i) + h * window.lo, from.qd(i) + h * window.hi);
+    if (!std::isinf(dqdd)) {
+      qd = level_off_speed(from.qd(i), qd, window, model.qd_max[j], dqdd, h);
     }
     qd = std::clamp(qd, v_lo, v_hi);
     double q_next = q + h * qd;
@@ -172,20 +181,19 @@ JointCommand<N> next_command(const RobotModel<N, M, C>& model, const ChainEvalua
 // (a joint reversing under a large deceleration cannot stop at once within the jerk limit).
 inline double stopping_speed(double qd, double qdd, double a, double dqdd, double h)
 {
-  const double lo = std::max(qdd - dqdd, -a);
-  const double hi = std::min(qdd + dqdd, a);
+  const AccelerationWindow window = acceleration_window(qdd, a, dqdd);
   const double landing = -qd / h;
-  if (landing >= lo && landing <= hi && std::abs(landing) <= dqdd) {
+  if (landing >= window.lo && landing <= window.hi && std::abs(landing) <= dqdd) {
     return 0.0;  // at rest after this step, and able to drop the acceleration to zero next
   }
-  return qd + h * largest_acceleration_ending_below(qd, lo, hi, 0.0, dqdd, h);
+  return qd + h * largest_acceleration_ending_below(qd, window.lo, window.hi, 0.0, dqdd, h);
 }
 
 // The controlled stop: every joint to standstill within its acceleration and jerk limits, then
 // hold. Position first: where the joint could not brake in time for its position limit at the
 // jerk-limited rate (a stop begun near the limit, close to the speed the tracking bound allows or
-// accelerating towards the limit), it brakes harder, within its acceleration limit. Without a jerk limit each joint decelerates at its
-// acceleration limit from the first step.
+// accelerating towards the limit), it brakes harder, within its acceleration limit. Without a
+// jerk limit each joint decelerates at its acceleration limit from the first step.
 template <int N, int M, int C>
 JointCommand<N> braking_command(const RobotModel<N, M, C>& model, const JointCommand<N>& cmd, double h)
 {
@@ -194,8 +202,10 @@ JointCommand<N> braking_command(const RobotModel<N, M, C>& model, const JointCom
     const auto j = static_cast<std::size_t>(i);
     const double a = model.qdd_max[j];
     const double v = cmd.qd(i);
-    double qd = v - std::clamp(v, -a * h, a * h);
-    if (!std::isinf(model.qddd_max[j])) {
+    double qd = 0.0;
+    if (std::isinf(model.qddd_max[j])) {
+      qd = v - std::clamp(v, -a * h, a * h);
+    } else {
       qd = stopping_speed(v, cmd.qdd(i), a, model.qddd_max[j] * h, h);
       const double room_up = std::max(0.0, model.q_max[j] - cmd.q(i));
       const double room_down = std::max(0.0, cmd.q(i) - model.q_min[j]);
