@@ -92,18 +92,22 @@ CandumpLineResult parse_timestamp(std::string_view field, std::int64_t& timestam
     }
   }
   const std::string_view fraction = inner.substr(dot + 1);
-  if (fraction.size() > 9) {
-    return malformed("timestamp " + quoted(field) + " has more than 9 fractional digits");
-  }
-  std::int64_t fraction_ns = 0;
   for (const char c : fraction) {
     if (c < '0' || c > '9') {
       return malformed("timestamp " + quoted(field) + " has a non-digit in its fraction");
     }
+  }
+  // can-utils log2asc.c: 6 or 9 decimal places only, as canplayer reads the fraction as a count, not a decimal.
+  if (fraction.size() != 6 && fraction.size() != 9) {
+    return malformed("timestamp " + quoted(field) + " has " + std::to_string(fraction.size()) + " fractional digit" +
+                     (fraction.size() == 1 ? "" : "s") + "; candump logs have 6 (microseconds) or 9 (nanoseconds)");
+  }
+  std::int64_t fraction_ns = 0;
+  for (const char c : fraction) {
     fraction_ns = fraction_ns * 10 + (c - '0');
   }
-  for (std::size_t i = fraction.size(); i < 9; ++i) {
-    fraction_ns *= 10;
+  if (fraction.size() == 6) {
+    fraction_ns *= 1000;
   }
   timestamp_ns = seconds * kNsPerSecond + fraction_ns;
   return {CandumpLineStatus::record, {}};

@@ -27,7 +27,7 @@ namespace pkc::hal {
 enum class CanDirection : std::uint8_t { unspecified, rx, tx };
 
 struct CandumpRecord {
-  std::int64_t timestamp_ns = 0;  // log time; the line holds microseconds, the reader accepts up to ns
+  std::int64_t timestamp_ns = 0;  // log time; the line holds us (6 fractional digits), the reader also accepts ns (9)
   std::string interface;          // e.g. "can0"
   CanFrame frame;                 // frame.timestamp_ns == timestamp_ns after parsing
   CanDirection direction = CanDirection::unspecified;

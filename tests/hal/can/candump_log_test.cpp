@@ -64,9 +64,18 @@ TEST(CandumpLog, WritesZeroPaddedSecondsAndTruncatesToMicroseconds)
   EXPECT_EQ(formatted(1'000'999, "vcan0", classic(0x7FF, {})), "(0000000000.001000) vcan0 7FF#\n");
 }
 
+// can-utils log2asc.c reads 6 fractional digits as microseconds and 9 as nanoseconds.
+TEST(CandumpLog, ReadsSixFractionalDigitsAsMicrosecondsAndNineAsNanoseconds)
+{
+  EXPECT_EQ(parsed("(0.000001) can0 123#00").timestamp_ns, 1'000);
+  EXPECT_EQ(parsed("(0.000000001) can0 123#00").timestamp_ns, 1);
+  EXPECT_EQ(parsed("(1436509052.249713) can0 123#00").timestamp_ns, 1436509052249713000);
+  EXPECT_EQ(parsed("(1436509052.249713123) can0 123#00").timestamp_ns, 1436509052249713123);
+}
+
 TEST(CandumpLog, EightDigitIdsAreExtended)
 {
-  const CandumpRecord r = parsed("(0.0) can0 12345678#0011");
+  const CandumpRecord r = parsed("(0.000000) can0 12345678#0011");
   EXPECT_TRUE(r.frame.extended);
   EXPECT_EQ(r.frame.id, 0x12345678U);
   EXPECT_EQ(formatted(0, "can0", classic(0x5, {0x11}, true)), "(0000000000.000000) can0 00000005#11\n");
@@ -86,7 +95,7 @@ TEST(CandumpLog, RemoteFramesCarryTheirOptionalDlc)
 
 TEST(CandumpLog, FdFramesCarryFlagsNibbleAndUpTo64Bytes)
 {
-  std::string line = "(2.5) can1 123##3";
+  std::string line = "(2.500000) can1 123##3";
   for (int i = 0; i < 64; ++i) {
     line += "A5";
   }
@@ -106,7 +115,7 @@ TEST(CandumpLog, FdFramesCarryFlagsNibbleAndUpTo64Bytes)
 
 TEST(CandumpLog, ErrorFramesHaveTheErrorFlagInTheirId)
 {
-  const CandumpRecord r = parsed("(1.0) can0 20000040#0000000000000000");
+  const CandumpRecord r = parsed("(1.000000) can0 20000040#0000000000000000");
   EXPECT_TRUE(r.frame.error);
   EXPECT_FALSE(r.frame.extended);
   EXPECT_EQ(r.frame.id, 0x40U);  // CAN_ERR_BUSOFF
@@ -116,8 +125,8 @@ TEST(CandumpLog, ErrorFramesHaveTheErrorFlagInTheirId)
 
 TEST(CandumpLog, DirectionSuffixIsReadAndWritten)
 {
-  EXPECT_EQ(parsed("(1.0) can0 123#00 R").direction, CanDirection::rx);
-  EXPECT_EQ(parsed("(1.0) can0 123#00 t").direction, CanDirection::tx);
+  EXPECT_EQ(parsed("(1.000000) can0 123#00 R").direction, CanDirection::rx);
+  EXPECT_EQ(parsed("(1.000000) can0 123#00 t").direction, CanDirection::tx);
   EXPECT_EQ(formatted(0, "can0", classic(0x1, {}), CanDirection::tx), "(0000000000.000000) can0 001# T\n");
   EXPECT_EQ(formatted(0, "can0", classic(0x1, {}), CanDirection::rx), "(0000000000.000000) can0 001# R\n");
 }
@@ -208,38 +217,43 @@ TEST_P(CandumpMalformedLine, IsRejectedWithAReason)
 
 INSTANTIATE_TEST_SUITE_P(
     CandumpLog, CandumpMalformedLine,
-    ::testing::Values(MalformedCase{"MissingFrame", "(1.0) can0", "expected"},
-                      MalformedCase{"TimestampWithoutParentheses", "1.0 can0 123#00", "timestamp"},
+    ::testing::Values(MalformedCase{"MissingFrame", "(1.000000) can0", "expected"},
+                      MalformedCase{"TimestampWithoutParentheses", "1.000000 can0 123#00", "timestamp"},
                       MalformedCase{"TimestampWithoutFraction", "(1) can0 123#00", "timestamp"},
                       MalformedCase{"TimestampWithEmptyFraction", "(1.) can0 123#00", "timestamp"},
-                      MalformedCase{"NonDigitSeconds", "(x.5) can0 123#00", "non-digit"},
-                      MalformedCase{"TooManyFractionDigits", "(1.0000000001) can0 123#00", "fractional"},
-                      MalformedCase{"SecondsOutOfRange", "(99999999999999999999.0) can0 123#00", "out of range"},
-                      MalformedCase{"TwoDigitId", "(1.0) can0 12#00", "3- or 8-digit"},
-                      MalformedCase{"NoHashAfterId", "(1.0) can0 123400", "3- or 8-digit"},
-                      MalformedCase{"NonHexId", "(1.0) can0 12G#00", "invalid hex digit in id"},
-                      MalformedCase{"StandardIdAbove11Bits", "(1.0) can0 800#00", "exceeds 11 bits"},
-                      MalformedCase{"FlagBitsAbove29BitId", "(1.0) can0 40000000#00", "above the 29-bit id"},
-                      MalformedCase{"OddDataDigits", "(1.0) can0 123#0", "odd number"},
-                      MalformedCase{"NonHexData", "(1.0) can0 123#0X", "invalid hex digit in data"},
-                      MalformedCase{"NineClassicBytes", "(1.0) can0 123#001122334455667788", "more than 8"},
-                      MalformedCase{"RemoteDlcAbove8", "(1.0) can0 123#R9", "remote frame"},
-                      MalformedCase{"RemoteWithTrailingText", "(1.0) can0 123#RR", "remote frame"},
-                      MalformedCase{"RawDlcAfterFewerThan8Bytes", "(1.0) can0 123#1122_9", "raw DLC"},
-                      MalformedCase{"RawDlcWithTwoDigits", "(1.0) can0 123#1122334455667788_9A", "raw DLC"},
-                      MalformedCase{"RawDlcOnAnFdFrame", "(1.0) can0 123##01122334455667788_9", "invalid hex"},
-                      MalformedCase{"FdWithoutFlags", "(1.0) can0 123##", "flags nibble"},
-                      MalformedCase{"FdWithInvalidLength", "(1.0) can0 123##1000102030405060708090A", "not 11"},
-                      MalformedCase{"RemoteErrorFrame", "(1.0) can0 20000004#R", "error frame cannot be a remote"},
-                      MalformedCase{"FdErrorFrame", "(1.0) can0 20000004##1", "error frame cannot be a CAN FD"},
-                      MalformedCase{"UnknownDirection", "(1.0) can0 123#00 X", "direction"},
-                      MalformedCase{"TextAfterDirection", "(1.0) can0 123#00 R extra", "unexpected text"},
-                      MalformedCase{"InterfaceNameTooLong", "(1.0) a_sixteen_chars_ 123#00", "interface name"}),
+                      MalformedCase{"NonDigitSeconds", "(x.500000) can0 123#00", "non-digit"},
+                      MalformedCase{"NonDigitFraction", "(1.00000x) can0 123#00", "non-digit in its fraction"},
+                      // A decimal to the float-minded, a count of microseconds to canplayer.
+                      MalformedCase{"OneFractionDigit", "(1.5) can0 123#00", "has 1 fractional digit;"},
+                      MalformedCase{"FiveFractionDigits", "(1.50000) can0 123#00", "has 5 fractional digits"},
+                      MalformedCase{"SevenFractionDigits", "(1.5000000) can0 123#00", "has 7 fractional digits"},
+                      MalformedCase{"TenFractionDigits", "(1.0000000001) can0 123#00", "has 10 fractional digits"},
+                      MalformedCase{"SecondsOutOfRange", "(99999999999999999999.000000) can0 123#00", "out of range"},
+                      MalformedCase{"TwoDigitId", "(1.000000) can0 12#00", "3- or 8-digit"},
+                      MalformedCase{"NoHashAfterId", "(1.000000) can0 123400", "3- or 8-digit"},
+                      MalformedCase{"NonHexId", "(1.000000) can0 12G#00", "invalid hex digit in id"},
+                      MalformedCase{"StandardIdAbove11Bits", "(1.000000) can0 800#00", "exceeds 11 bits"},
+                      MalformedCase{"FlagBitsAbove29BitId", "(1.000000) can0 40000000#00", "above the 29-bit id"},
+                      MalformedCase{"OddDataDigits", "(1.000000) can0 123#0", "odd number"},
+                      MalformedCase{"NonHexData", "(1.000000) can0 123#0X", "invalid hex digit in data"},
+                      MalformedCase{"NineClassicBytes", "(1.000000) can0 123#001122334455667788", "more than 8"},
+                      MalformedCase{"RemoteDlcAbove8", "(1.000000) can0 123#R9", "remote frame"},
+                      MalformedCase{"RemoteWithTrailingText", "(1.000000) can0 123#RR", "remote frame"},
+                      MalformedCase{"RawDlcAfterFewerThan8Bytes", "(1.000000) can0 123#1122_9", "raw DLC"},
+                      MalformedCase{"RawDlcWithTwoDigits", "(1.000000) can0 123#1122334455667788_9A", "raw DLC"},
+                      MalformedCase{"RawDlcOnAnFdFrame", "(1.000000) can0 123##01122334455667788_9", "invalid hex"},
+                      MalformedCase{"FdWithoutFlags", "(1.000000) can0 123##", "flags nibble"},
+                      MalformedCase{"FdWithInvalidLength", "(1.000000) can0 123##1000102030405060708090A", "not 11"},
+                      MalformedCase{"RemoteErrorFrame", "(1.000000) can0 20000004#R", "error frame cannot be a remote"},
+                      MalformedCase{"FdErrorFrame", "(1.000000) can0 20000004##1", "error frame cannot be a CAN FD"},
+                      MalformedCase{"UnknownDirection", "(1.000000) can0 123#00 X", "direction"},
+                      MalformedCase{"TextAfterDirection", "(1.000000) can0 123#00 R extra", "unexpected text"},
+                      MalformedCase{"InterfaceNameTooLong", "(1.000000) a_sixteen_chars_ 123#00", "interface name"}),
     [](const ::testing::TestParamInfo<MalformedCase>& param_info) { return std::string(param_info.param.name); });
 
 TEST(CandumpReader, ReportsTheLineNumberOfTheFirstMalformedLine)
 {
-  std::istringstream in("(1.0) can0 123#00\n\n(2.0) can0 123#0\n(3.0) can0 123#00\n");
+  std::istringstream in("(1.000000) can0 123#00\n\n(2.000000) can0 123#0\n(3.000000) can0 123#00\n");
   std::vector<CandumpRecord> records;
   const CandumpReadResult result = read_candump_log(in, records);
   EXPECT_EQ(result.status, CandumpReadStatus::malformed);
@@ -250,7 +264,7 @@ TEST(CandumpReader, ReportsTheLineNumberOfTheFirstMalformedLine)
 
 TEST(CandumpReader, ContinuesAfterAMalformedLineWhenAskedForMore)
 {
-  std::istringstream in("garbage\n(3.0) can0 123#00");  // last line without '\n', as asc2log writes
+  std::istringstream in("garbage\n(3.000000) can0 123#00");  // last line without '\n', as asc2log writes
   CandumpReader reader(in);
   CandumpRecord record;
   EXPECT_EQ(reader.next(record).status, CandumpReadStatus::malformed);
@@ -275,7 +289,7 @@ TEST(CandumpLog, KeepsTheRawDlcOfAnEightByteClassicFrame)
   EXPECT_EQ(remote.frame.length, 8);
   EXPECT_EQ(remote.frame.len8_dlc, 15);
   EXPECT_EQ(formatted(remote.timestamp_ns, "can0", remote.frame), "(1436509052.249713) can0 123#R8_F\n");
-  EXPECT_EQ(parsed("(1.0) can0 123#1122334455667788_5").frame.len8_dlc, 0);
+  EXPECT_EQ(parsed("(1.000000) can0 123#1122334455667788_5").frame.len8_dlc, 0);
   CanFrame without = data.frame;
   without.len8_dlc = 0;
   EXPECT_FALSE(without == data.frame);

@@ -289,7 +289,7 @@ TEST(ReplayCanPort, ARecordedRunReplaysBitExactly)
 TEST(FirstTimestamp, IsTheEarliestRecordOrZero)
 {
   EXPECT_EQ(first_timestamp_ns({}), 0);
-  const std::vector<CandumpRecord> log = parse("(5.0) can0 001#\n(3.0) can1 001#\n(4.0) can0 001#\n");
+  const std::vector<CandumpRecord> log = parse("(5.000000) can0 001#\n(3.000000) can1 001#\n(4.000000) can0 001#\n");
   EXPECT_EQ(first_timestamp_ns(log), 3'000'000'000);
 }
 
