@@ -7,11 +7,12 @@
 // the L1 exact-penalty merit and Armijo backtracking, trying a second-order correction when
 // the full step is rejected (Maratos effect). Problems with neither constraints nor finite
 // bounds take BFGS steps with a strong-Wolfe line search instead, with the dense model or, when
-// SqpSettings::limited_memory_history > 0, the limited-memory one. The QP receives the model
-// as Z with Z Z^T = B^{-1}, which each BFGS update carries along in O(n^2) (Powell 1987, see
-// inverse_factor_update.hpp) instead of an O(n^3) refactorisation per iteration; Z is rebuilt
-// from B only if the two drift apart. All buffers are members: place the solver in static
-// storage. Evaluations are counted against SqpSettings budgets.
+// SqpSettings::limited_memory_history > 0, the limited-memory one. The model is held only as
+// Z with Z Z^T = B^{-1}, which the QP takes and each BFGS update carries along in O(n^2)
+// (Powell 1987, see inverse_factor_update.hpp); B itself is never formed: the update needs only
+// B s, and B d of the QP step is minus the gradient of the QP's Lagrangian. All buffers are
+// members: place the solver in static storage. Evaluations are counted against SqpSettings
+// budgets.
 //
 // A problem type P provides
 //   static constexpr int num_variables, num_equality, num_inequality;
@@ -28,7 +29,6 @@
 #include "optim/combined_evaluation.hpp"
 #include "optim/inequality_bounds.hpp"
 #include "optim/linalg/all_finite.hpp"
-#include "optim/linalg/cholesky.hpp"
 #include "optim/qp/dual_active_set_qp.hpp"
 #include "optim/quasi_newton/damped_bfgs.hpp"
 #include "optim/quasi_newton/inverse_factor_update.hpp"
@@ -104,10 +104,11 @@ public:
 
 private:
   static constexpr double inf = std::numeric_limits<double>::infinity();
-  // Relative |Z Z^T B s - s| above which Z is rebuilt from B: about sqrt(eps), below which
-  // a model error does not slow the quasi-Newton steps. B3 (98 variables, hundreds of warm
-  // updates) stays near 1e-14; the nearly singular B of HS023 crosses it a few times.
-  static constexpr double inverse_factor_drift = 1e-8;
+  // Relative |Z Z^T Bs - s| above which a step's B s, taken from the QP's multipliers, is not the
+  // model's and the pair is skipped: about sqrt(eps). It happens where the step is as small as
+  // the QP's feasibility tolerance, so that d is rounding (HS023 at its vertex solution); B3's
+  // warm-started updates stay near 1e-14.
+  static constexpr double max_step_mismatch = 1e-8;
   // Only a problem without constraint rows can be unconstrained; only it stores L-BFGS pairs.
   static constexpr bool may_be_unconstrained = ne == 0 && ni == 0;
   static constexpr bool two_sided = HasInequalityBounds<P>;
@@ -238,17 +239,19 @@ private:
   // grad f + dc^T lambda + dg^T mu at the current point, into out. Only the rows of the QP's
   // active set have non-zero multipliers: the sum runs over those (in row order, so the result
   // is the same as over all rows), O(n q) instead of O(n m).
-  void lagrangian_gradient(Vector<nx>& out)
+  void lagrangian_gradient(Vector<nx>& out) { lagrangian_gradient(lambda_, mu_, out); }
+
+  void lagrangian_gradient(const Vector<ne>& lambda, const Vector<ni>& mu, Vector<nx>& out)
   {
     int count = 0;
     for (int i = 0; i < ne; ++i) {
-      if (lambda_(i) != 0.0) {
+      if (lambda(i) != 0.0) {
         multiplier_rows_[static_cast<std::size_t>(count++)] = i;
       }
     }
     const int equality_count = count;
     for (int i = 0; i < ni; ++i) {
-      if (mu_(i) != 0.0) {
+      if (mu(i) != 0.0) {
         multiplier_rows_[static_cast<std::size_t>(count++)] = i;
       }
     }
@@ -257,12 +260,12 @@ private:
       const double* ck = dc_.data() + static_cast<Eigen::Index>(k) * ne;
       for (int r = 0; r < equality_count; ++r) {
         const int i = multiplier_rows_[static_cast<std::size_t>(r)];
-        s += ck[i] * lambda_(i);
+        s += ck[i] * lambda(i);
       }
       const double* gk = dg_.data() + static_cast<Eigen::Index>(k) * ni;
       for (int r = equality_count; r < count; ++r) {
         const int i = multiplier_rows_[static_cast<std::size_t>(r)];
-        s += gk[i] * mu_(i);
+        s += gk[i] * mu(i);
       }
       out(k) = s;
     }
@@ -319,20 +322,11 @@ private:
   // Identity model, not yet scaled (Shanno-Phua scaling happens at the first update).
   void reset_hessian()
   {
-    B_.setIdentity();
     Z_.setIdentity();
     hessian_scaled_ = false;
     if constexpr (may_be_unconstrained) {
       lbfgs_.clear();
     }
-  }
-
-  // Z from a fresh Cholesky factor of B, Z = L^{-T}: O(n^3), only when the O(n^2) updates of Z
-  // have drifted from B. False (Z unusable) when rounding destroyed B's definiteness.
-  [[nodiscard]] bool refactor_inverse_factor()
-  {
-    Z_ = B_;
-    return linalg::cholesky_inverse_transpose_in_place(Z_);
   }
 
   SolveStatus iterate(P& problem)
@@ -389,6 +383,8 @@ private:
     }
 
     lagrangian_gradient(grad_lagrangian_);
+    model_times_step(grad_lagrangian_, z_, Bd_);
+    step_is_correction_ = false;
     if (delta_ == 0.0) {
       const Convergence state = check_convergence();
       if (state == Convergence::kkt) {
@@ -468,8 +464,7 @@ private:
       step = std::max(step, std::abs(std::min(std::max(x_(j) + d_(j), lower_(j)), upper_(j)) - x_(j)));
     }
     // The model's predicted change of f, below f's resolution: no line search can see progress.
-    // With the limited-memory model B d = -grad f, so d^T B d = -grad f^T d.
-    const double curvature = limited_memory_ ? -grad_f_.dot(d_) : hessian_quadratic_form(d_);
+    const double curvature = d_.dot(Bd_);
     const double predicted = std::abs(grad_f_.dot(d_)) + curvature;
     const bool invisible = predicted <= 10.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(f_));
     if (!invisible && step > settings_.step_tolerance * std::max(1.0, x_.template lpNorm<Eigen::Infinity>())) {
@@ -478,17 +473,15 @@ private:
     return within(1e3) ? Convergence::kkt : Convergence::stalled;
   }
 
-  // d^T B d by loops (Eigen's large fixed-size products may ask for a heap temporary).
-  double hessian_quadratic_form(const Vector<nx>& v)
+  // B d of a QP step d from the QP's stationarity B d + grad f + A^T multipliers + z = 0, with
+  // the Lagrangian's gradient grad_lagrangian = grad f + A^T multipliers; exact for the model the
+  // QP saw, (Z Z^T)^{-1}, up to the QP's residual. The same holds for the limited-memory and
+  // the unconstrained step, d = -B^{-1} grad f with no multipliers.
+  static void model_times_step(const Vector<nx>& grad_lagrangian, const Vector<nx>& z, Vector<nx>& Bd)
   {
-    Bs_.setZero();
-    for (int k = 0; k < nx; ++k) {
-      const double* Bk = B_.data() + static_cast<Eigen::Index>(k) * nx;
-      for (int i = 0; i < nx; ++i) {
-        Bs_(i) += Bk[i] * v(k);
-      }
+    for (int j = 0; j < nx; ++j) {
+      Bd(j) = -(grad_lagrangian(j) + z(j));
     }
-    return v.dot(Bs_);
   }
 
   double merit(double f, const Vector<ne>& c, const Vector<ni>& g) const
@@ -534,7 +527,7 @@ private:
     // Directional derivative of the merit along the (possibly relaxed) QP step.
     double derivative = grad_f_.dot(d_) - (1.0 - delta_) * (merit(0.0, c_, g_));
     if (!(derivative < 0.0)) {
-      derivative = -hessian_quadratic_form(d_);
+      derivative = -d_.dot(Bd_);
       if (!(derivative < 0.0)) {
         return SolveStatus::line_search_failed;
       }
@@ -593,6 +586,10 @@ private:
     if (qs != QpStatus::solved) {
       return SolveStatus::line_search_failed;
     }
+    // The corrected step's B d, from this QP's multipliers and the Jacobians at x, which the
+    // derivatives at the accepted point will overwrite.
+    lagrangian_gradient(qp_.lambda(), qp_.mu(), grad_trial_);
+    model_times_step(grad_trial_, qp_.z(), correction_Bd_);
     for (int j = 0; j < nx; ++j) {
       x_trial_(j) = x_previous_(j) + qp_.d()(j);
     }
@@ -605,6 +602,7 @@ private:
       return SolveStatus::line_search_failed;
     }
     ++report_.second_order_corrections;
+    step_is_correction_ = true;
     accept_trial();
     return evaluate_derivatives(problem, x_, grad_f_) ? SolveStatus::running : SolveStatus::non_finite;
   }
@@ -747,36 +745,38 @@ private:
         y_(j) = 0.0;
       }
     }
+    // B s: the step is the QP's d (or the correction's) times the accepted step length, up to
+    // the projection onto the bounds, which moves it by the QP's tolerance at most.
+    const Vector<nx>& Bd = step_is_correction_ ? correction_Bd_ : Bd_;
+    const Vector<nx>& d = step_is_correction_ ? qp_.d() : d_;
+    const double dd = d.dot(d);
+    if (!(dd > 0.0)) {
+      return;
+    }
+    Bs_ = (s_.dot(d) / dd) * Bd;
     if (!hessian_scaled_) {
       // Shanno-Phua initial scaling B0 = (y^T y / s^T y) I (Nocedal & Wright eq. 6.20).
       const double sy = s_.dot(y_);
       if (sy > 0.0) {
         const double scale = y_.dot(y_) / sy;
-        B_.setIdentity();
-        B_ *= scale;
         Z_.setIdentity();
         Z_ /= std::sqrt(scale);
+        Bs_ = scale * s_;
         hessian_scaled_ = true;
       }
     }
-    if (!damped_bfgs_update(B_, s_, y_, Bs_, !unconstrained_).applied) {
+    if (!powell_damping(s_, y_, Bs_, !unconstrained_).applied) {
       return;
     }
-    // y_ now holds the (damped) r of the update of B_, Bs_ the old B s: the same update on Z.
-    const InverseFactorUpdate u = inverse_factor_update(Z_, s_, y_, Bs_, inverse_factor_workspace_);
-    if (!u.applied || u.mismatch > inverse_factor_drift) {
-      if (!refactor_inverse_factor()) {
-        reset_hessian();  // rounding destroyed definiteness: restart the quasi-Newton model
-      }
-    }
+    // Not applied: Z stays the model of the last step.
+    (void)inverse_factor_update(Z_, s_, y_, Bs_, max_step_mismatch, inverse_factor_workspace_);
   }
 
   SqpSettings settings_;
   SolveStatus status_ = SolveStatus::running;
   SqpReport report_;
   DualActiveSetQp<nx, ne, ni> qp_;
-  Matrix<nx, nx> B_ = Matrix<nx, nx>::Identity();
-  Matrix<nx, nx> Z_ = Matrix<nx, nx>::Identity();  // Z Z^T = B^{-1}, updated with B (Powell 1987)
+  Matrix<nx, nx> Z_ = Matrix<nx, nx>::Identity();  // Z Z^T = B^{-1}, the whole BFGS model (Powell 1987)
   InverseFactorWorkspace<nx> inverse_factor_workspace_;
   bool hessian_scaled_ = false;
   bool hessian_reset_ = false;
@@ -820,6 +820,9 @@ private:
 
   std::array<int, static_cast<std::size_t>(ne + ni)> multiplier_rows_{};
 
+  Vector<nx> Bd_;             // B d of the QP step d_ (model_times_step)
+  Vector<nx> correction_Bd_;  // B d of an accepted second-order correction
+  bool step_is_correction_ = false;
   Vector<nx> s_;
   Vector<nx> y_;
   Vector<nx> Bs_;

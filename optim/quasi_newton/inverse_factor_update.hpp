@@ -7,7 +7,9 @@
 // component along s is removed; the first column becomes s / sqrt(s^T r):
 //   z+_1 = s / sqrt(s^T r),   z+_j = z'_j - (r^T z'_j / s^T r) s   (j >= 2).
 // Then Z+ Z+^T r = s exactly (the secant condition) whatever the rounding in Z. Any factor
-// Z = L^{-T} Q of B^{-1} serves the dual active-set QP, so Z need never be triangular.
+// Z = L^{-T} Q of B^{-1} serves the dual active-set QP, so Z need never be triangular. With
+// s^T B s > 0 the new Z is nonsingular even when Bs is off B s by rounding: s is not in the span
+// of the other columns. So Z can be the only copy of the model.
 
 #include "optim/linalg/dot.hpp"
 #include "optim/types.hpp"
@@ -18,9 +20,9 @@
 namespace pkc::optim {
 
 struct InverseFactorUpdate {
-  bool applied = false;   // false: s^T r or B s unusable, Z unchanged
-  // |Z Z^T (B s) - s| / |s| (infinity norms) before the update: how far Z Z^T has drifted
-  // from the inverse of the B that produced Bs, along the step. Zero in exact arithmetic.
+  bool applied = false;  // false: s^T r or Bs unusable, or Bs too far from the model's B s; Z unchanged
+  // |Z Z^T Bs - s| / |s| (infinity norms): how far Bs is from B s of the model Z stands for,
+  // along the step. Zero in exact arithmetic when Bs = (Z Z^T)^{-1} s.
   double mismatch = 0.0;
 };
 
@@ -30,15 +32,15 @@ struct InverseFactorWorkspace {
   Vector<n> w;  // Z^T B s, then the Householder vector
   Vector<n> p;  // Z^T r
   Vector<n> u;  // Z v
-  Vector<n> e;  // Z w = Z Z^T B s
 };
 
 // Applies the update of the header comment for the step s, the (possibly damped) gradient change
-// r with s^T r > 0, and Bs = B s of the matrix B before its own update. Q is one Householder
-// reflection, so Z is read twice and written once: about 5 n^2 multiply-adds.
+// r with s^T r > 0, and Bs = B s of the matrix B = (Z Z^T)^{-1} before the update, unless the
+// mismatch exceeds max_mismatch. Q is one Householder reflection, so Z is read twice and written
+// once: about 4 n^2 multiply-adds; the mismatch costs O(n), as Z Z^T Bs = Z w = Z v + sigma z_1.
 template <int n>
 InverseFactorUpdate inverse_factor_update(Matrix<n, n>& Z, const Vector<n>& s, const Vector<n>& r,
-                                          const Vector<n>& Bs, InverseFactorWorkspace<n>& ws)
+                                          const Vector<n>& Bs, double max_mismatch, InverseFactorWorkspace<n>& ws)
 {
   InverseFactorUpdate result;
   const double sr = s.dot(r);
@@ -56,24 +58,24 @@ InverseFactorUpdate inverse_factor_update(Matrix<n, n>& Z, const Vector<n>& s, c
   }
   // Householder v = w - sigma e_1, sigma = -sign(w_1) |w| (no cancellation): (I - beta v v^T) w = sigma e_1.
   const double sigma = ws.w(0) >= 0.0 ? -std::sqrt(w_norm2) : std::sqrt(w_norm2);
-  ws.e.setZero();
+  ws.w(0) -= sigma;
   ws.u.setZero();
   for (int j = 0; j < n; ++j) {
     const double* zj = Z.data() + static_cast<Eigen::Index>(j) * n;
-    const double wj = ws.w(j);
-    const double vj = j == 0 ? wj - sigma : wj;
+    const double vj = ws.w(j);
     for (int i = 0; i < n; ++i) {
-      ws.e(i) += zj[i] * wj;
       ws.u(i) += zj[i] * vj;
     }
   }
-  ws.w(0) -= sigma;
-  const double beta = 2.0 / ws.w.squaredNorm();
   double mismatch = 0.0;
   for (int i = 0; i < n; ++i) {
-    mismatch = std::max(mismatch, std::abs(ws.e(i) - s(i)));
+    mismatch = std::max(mismatch, std::abs(ws.u(i) + sigma * Z(i, 0) - s(i)));
   }
   result.mismatch = mismatch / s.template lpNorm<Eigen::Infinity>();
+  if (!(result.mismatch <= max_mismatch)) {
+    return result;
+  }
+  const double beta = 2.0 / ws.w.squaredNorm();
 
   const double ru = r.dot(ws.u);
   const double inv_sr = 1.0 / sr;

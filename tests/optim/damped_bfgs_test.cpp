@@ -1,7 +1,8 @@
-// Damped BFGS update and the inverse Cholesky factor used by the QP.
+// Powell's damping of the BFGS pair and the inverse Cholesky factor used by the QP.
 
 #include "optim/linalg/cholesky.hpp"
 #include "optim/quasi_newton/damped_bfgs.hpp"
+#include "tests/optim/dense_bfgs.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,42 +10,44 @@ namespace {
 
 using namespace pkc::optim;
 
-TEST(DampedBfgs, SatisfiesTheSecantConditionWhenCurvatureIsPositive)
+TEST(PowellDamping, KeepsYWhenTheCurvatureIsLargeEnough)
 {
-  Matrix<3, 3> B = Matrix<3, 3>::Identity();
-  Vector<3> s(0.3, -0.2, 0.5);
+  const Vector<3> s(0.3, -0.2, 0.5);
+  const Vector<3> Bs = s;  // B = I
   Vector<3> y(0.9, -0.1, 0.7);  // s^T y = 0.64 > 0.2 s^T B s = 0.076: no damping
-  Vector<3> Bs;
   const Vector<3> y0 = y;
-  const BfgsUpdate u = damped_bfgs_update(B, s, y, Bs, true);
+  const BfgsUpdate u = powell_damping(s, y, Bs, true);
   EXPECT_TRUE(u.applied);
   EXPECT_FALSE(u.damped);
+  EXPECT_EQ(y, y0);
+  // The update with r = y satisfies the secant condition B+ s = y.
+  const Matrix<3, 3> B = pkc::test::bfgs_updated<3>(Matrix<3, 3>::Identity(), s, y);
   EXPECT_LT((B * s - y0).lpNorm<Eigen::Infinity>(), 1e-15);
 }
 
-TEST(DampedBfgs, StaysPositiveDefiniteUnderNegativeCurvature)
+TEST(PowellDamping, KeepsTheModelPositiveDefiniteUnderNegativeCurvature)
 {
-  Matrix<2, 2> B = Matrix<2, 2>::Identity();
-  Vector<2> s(1.0, 0.0);
+  const Vector<2> s(1.0, 0.0);
+  const Vector<2> Bs = s;  // B = I
   Vector<2> y(-1.0, 0.5);  // s^T y < 0: plain BFGS would lose definiteness
-  Vector<2> Bs;
-  const BfgsUpdate u = damped_bfgs_update(B, s, y, Bs, true);
+  const BfgsUpdate u = powell_damping(s, y, Bs, true);
   EXPECT_TRUE(u.applied);
   EXPECT_TRUE(u.damped);
   // Powell's theta makes s^T r = 0.2 s^T B s exactly.
   EXPECT_NEAR(s.dot(y), 0.2, 1e-15);
-  Matrix<2, 2> L = B;
+  Matrix<2, 2> L = pkc::test::bfgs_updated<2>(Matrix<2, 2>::Identity(), s, y);
   EXPECT_TRUE(pkc::linalg::cholesky_factor(L));
 }
 
-TEST(DampedBfgs, SkipsTheUpdateWithoutCurvatureInformation)
+TEST(PowellDamping, RefusesTheUpdateWithoutCurvatureInformation)
 {
-  Matrix<2, 2> B = Matrix<2, 2>::Identity();
-  Vector<2> s = Vector<2>::Zero();
+  const Vector<2> s = Vector<2>::Zero();
   Vector<2> y(1.0, 1.0);
-  Vector<2> Bs;
-  EXPECT_FALSE(damped_bfgs_update(B, s, y, Bs, true).applied);
-  EXPECT_EQ(B, (Matrix<2, 2>::Identity()));
+  EXPECT_FALSE(powell_damping(s, y, s, true).applied);
+  // Undamped (the unconstrained, Wolfe-searched case) a non-positive s^T y is refused too.
+  const Vector<2> step(1.0, 0.0);
+  Vector<2> negative(-1.0, 0.0);
+  EXPECT_FALSE(powell_damping(step, negative, step, false).applied);
 }
 
 TEST(CholeskyInverseTranspose, GivesTheInverseOfTheMatrix)

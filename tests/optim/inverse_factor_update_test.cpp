@@ -5,12 +5,14 @@
 #include "optim/linalg/dot.hpp"
 #include "optim/quasi_newton/damped_bfgs.hpp"
 #include "optim/quasi_newton/inverse_factor_update.hpp"
+#include "tests/optim/dense_bfgs.hpp"
 #include "tests/optim/random_matrices.hpp"
 
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 namespace {
 
@@ -35,36 +37,38 @@ Matrix<n, n> inverse_factor_of(const Matrix<n, n>& B)
 // O(n) operations per entry stays within a few hundred ulps, so 1e-12 relative is a safe bound
 // that a wrong formula (an O(1) error) cannot meet.
 constexpr double kTolerance = 1e-12;
+constexpr double kAny = std::numeric_limits<double>::infinity();  // no bound on the mismatch
 
 TEST(InverseFactorUpdate, GivesTheInverseOfTheBfgsUpdatedMatrix)
 {
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-    Matrix<n, n> B = random_spd(seed);
+    const Matrix<n, n> B = random_spd(seed);
     Matrix<n, n> Z = inverse_factor_of(B);
     const Vector<n> s = random_vector(100 + seed, -1.0, 1.0);
     Vector<n> y = B * s + 0.3 * random_vector(200 + seed, -1.0, 1.0);  // some curvature change
-    Vector<n> Bs;
-    ASSERT_TRUE(damped_bfgs_update(B, s, y, Bs, true).applied);
+    const Vector<n> Bs = B * s;
+    ASSERT_TRUE(powell_damping(s, y, Bs, true).applied);
     InverseFactorWorkspace<n> ws;
-    ASSERT_TRUE(inverse_factor_update(Z, s, y, Bs, ws).applied) << "seed " << seed;
-    const Matrix<n, n> residual = Z * Z.transpose() * B - Matrix<n, n>::Identity();
+    ASSERT_TRUE(inverse_factor_update(Z, s, y, Bs, kAny, ws).applied) << "seed " << seed;
+    const Matrix<n, n> residual = Z * Z.transpose() * pkc::test::bfgs_updated<n>(B, s, y) - Matrix<n, n>::Identity();
     EXPECT_LT(residual.lpNorm<Eigen::Infinity>(), kTolerance) << "seed " << seed;
   }
 }
 
 TEST(InverseFactorUpdate, HoldsThroughDampedUpdatesUnderNegativeCurvature)
 {
-  Matrix<n, n> B = random_spd(7);
+  const Matrix<n, n> B = random_spd(7);
   Matrix<n, n> Z = inverse_factor_of(B);
   const Vector<n> s = random_vector(8, -1.0, 1.0);
   Vector<n> y = -0.5 * (B * s);  // s^T y < 0: Powell's damping replaces y
-  Vector<n> Bs;
-  const BfgsUpdate b = damped_bfgs_update(B, s, y, Bs, true);
+  const Vector<n> Bs = B * s;
+  const BfgsUpdate b = powell_damping(s, y, Bs, true);
   ASSERT_TRUE(b.applied);
   ASSERT_TRUE(b.damped);
   InverseFactorWorkspace<n> ws;
-  ASSERT_TRUE(inverse_factor_update(Z, s, y, Bs, ws).applied);
-  EXPECT_LT((Z * Z.transpose() * B - Matrix<n, n>::Identity()).lpNorm<Eigen::Infinity>(), kTolerance);
+  ASSERT_TRUE(inverse_factor_update(Z, s, y, Bs, kAny, ws).applied);
+  const Matrix<n, n> updated = pkc::test::bfgs_updated<n>(B, s, y);
+  EXPECT_LT((Z * Z.transpose() * updated - Matrix<n, n>::Identity()).lpNorm<Eigen::Infinity>(), kTolerance);
 }
 
 TEST(InverseFactorUpdate, SatisfiesTheSecantConditionWhateverTheFactor)
@@ -76,11 +80,11 @@ TEST(InverseFactorUpdate, SatisfiesTheSecantConditionWhateverTheFactor)
   const Vector<n> r = B * s + 0.1 * random_vector(13, -1.0, 1.0);
   const Vector<n> Bs = B * s;
   InverseFactorWorkspace<n> ws;
-  ASSERT_TRUE(inverse_factor_update(Z, s, r, Bs, ws).applied);
+  ASSERT_TRUE(inverse_factor_update(Z, s, r, Bs, kAny, ws).applied);
   EXPECT_LT((Z * Z.transpose() * r - s).lpNorm<Eigen::Infinity>(), kTolerance * s.lpNorm<Eigen::Infinity>());
 }
 
-TEST(InverseFactorUpdate, ReportsHowFarTheFactorHasDriftedFromTheMatrix)
+TEST(InverseFactorUpdate, ReportsHowFarBsIsFromTheModelsBs)
 {
   const Matrix<n, n> B = random_spd(21);
   const Vector<n> s = random_vector(22, -1.0, 1.0);
@@ -88,10 +92,26 @@ TEST(InverseFactorUpdate, ReportsHowFarTheFactorHasDriftedFromTheMatrix)
   const Vector<n> Bs = B * s;
   InverseFactorWorkspace<n> ws;
   Matrix<n, n> consistent = inverse_factor_of(B);
-  EXPECT_LT(inverse_factor_update(consistent, s, r, Bs, ws).mismatch, kTolerance);
+  EXPECT_LT(inverse_factor_update(consistent, s, r, Bs, kAny, ws).mismatch, kTolerance);
   // Z Z^T = 4 B^{-1}: Z Z^T B s = 4 s, a relative mismatch of exactly 3.
   Matrix<n, n> drifted = 2.0 * inverse_factor_of(B);
-  EXPECT_NEAR(inverse_factor_update(drifted, s, r, Bs, ws).mismatch, 3.0, 1e-12);
+  EXPECT_NEAR(inverse_factor_update(drifted, s, r, Bs, kAny, ws).mismatch, 3.0, 1e-12);
+}
+
+TEST(InverseFactorUpdate, RefusesABsThatIsNotTheModelsAndLeavesTheFactorUnchanged)
+{
+  const Matrix<n, n> B = random_spd(41);
+  Matrix<n, n> Z = inverse_factor_of(B);
+  const Matrix<n, n> Z0 = Z;
+  const Vector<n> s = random_vector(42, -1.0, 1.0);
+  const Vector<n> r = B * s;
+  const Vector<n> off = B * s + 1e-6 * random_vector(43, -1.0, 1.0);  // as a step at the QP's tolerance
+  InverseFactorWorkspace<n> ws;
+  const InverseFactorUpdate u = inverse_factor_update(Z, s, r, off, 1e-8, ws);
+  EXPECT_FALSE(u.applied);
+  EXPECT_GT(u.mismatch, 1e-8);
+  EXPECT_EQ(Z, Z0);
+  EXPECT_TRUE(inverse_factor_update(Z, s, r, (B * s).eval(), 1e-8, ws).applied);
 }
 
 TEST(InverseFactorUpdate, LeavesTheFactorUnchangedWithoutPositiveCurvature)
@@ -102,7 +122,7 @@ TEST(InverseFactorUpdate, LeavesTheFactorUnchangedWithoutPositiveCurvature)
   const Vector<n> s = random_vector(32, -1.0, 1.0);
   const Vector<n> r = -s;  // s^T r < 0
   InverseFactorWorkspace<n> ws;
-  EXPECT_FALSE(inverse_factor_update(Z, s, r, (B * s).eval(), ws).applied);
+  EXPECT_FALSE(inverse_factor_update(Z, s, r, (B * s).eval(), kAny, ws).applied);
   EXPECT_EQ(Z, Z0);
 }
 

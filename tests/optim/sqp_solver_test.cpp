@@ -424,4 +424,51 @@ TEST(SqpSolver, TwoSidedRowsReachTheSolutionOfTheRowsSplitInTwo)
   }
 }
 
+// min 1/2 sum d_j x_j^2 with d_j = 10^(j/2), s.t. sum x_j >= 1: a convex QP with condition 1e3 and
+// one active row. Solution x_j = (1/d_j) / sum_k (1/d_k).
+struct IllConditionedQuadratic {
+  static constexpr int num_variables = 7, num_equality = 0, num_inequality = 1;
+  static double weight(int j) { return std::pow(10.0, 0.5 * j); }
+  void bounds(Vector<7>& l, Vector<7>& u) const
+  {
+    l.setConstant(-std::numeric_limits<double>::infinity());
+    u.setConstant(std::numeric_limits<double>::infinity());
+  }
+  bool evaluate_functions(const Vector<7>& x, double& f, Vector<0>&, Vector<1>& g)
+  {
+    f = 0.0;
+    for (int j = 0; j < 7; ++j) {
+      f += 0.5 * weight(j) * x(j) * x(j);
+    }
+    g(0) = 1.0 - x.sum();
+    return true;
+  }
+  bool evaluate_gradients(const Vector<7>& x, Vector<7>& grad, Matrix<0, 7>&, Matrix<1, 7>& dg)
+  {
+    for (int j = 0; j < 7; ++j) {
+      grad(j) = weight(j) * x(j);
+    }
+    dg.setConstant(-1.0);
+    return true;
+  }
+};
+
+// The model is only Z, updated with B s from the QP's multipliers: if that B s were not the
+// model's, every update would be refused, and the scaled identity does not converge within the
+// default 200 iterations on this condition number (checked); BFGS takes 35.
+TEST(SqpSolver, LearnsTheCurvatureOfAnIllConditionedProblemFromTheQpMultipliers)
+{
+  IllConditionedQuadratic problem;
+  SqpSolver<IllConditionedQuadratic> solver{SqpSettings{}};
+  ASSERT_EQ(solver.solve(problem, Vector<7>::Zero()), SolveStatus::converged);
+  EXPECT_LE(solver.report().iterations, 50);
+  double inverse_sum = 0.0;
+  for (int j = 0; j < 7; ++j) {
+    inverse_sum += 1.0 / IllConditionedQuadratic::weight(j);
+  }
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_NEAR(solver.x()(j), 1.0 / IllConditionedQuadratic::weight(j) / inverse_sum, 1e-6) << "x(" << j << ")";
+  }
+}
+
 }  // namespace

@@ -1,9 +1,9 @@
 // pkc-bench-quasi-newton: the per-iteration cost of handing the BFGS model to the dual
 // active-set QP at the Panda MPC size of B3 (98 variables): refactorising B (Cholesky and
-// triangular inverse, O(n^3), what the SQP did every iteration) against carrying the BFGS update
-// over to the inverse factor (O(n^2), what it does now); and, at the B1 size of an unconstrained
-// global horizon (204 variables), one quasi-Newton step of the dense model (update of B and Z,
-// direction -Z Z^T g) against the limited-memory one (one pair pushed, two-loop recursion with
+// triangular inverse, O(n^3), what the SQP once did every iteration) against carrying the BFGS
+// update on the inverse factor alone (Powell's damping and the O(n^2) update of Z, what it does
+// now); and, at the B1 size of an unconstrained global horizon (204 variables), one quasi-Newton
+// step of the dense model (update of Z, direction -Z Z^T g) against the limited-memory one (one pair pushed, two-loop recursion with
 // 8 pairs). Google Benchmark prints the machine.
 
 #include "optim/linalg/cholesky.hpp"
@@ -52,6 +52,7 @@ std::unique_ptr<Data<n>> make_data()
     d->s(i) = rng.uniform(-1.0, 1.0);
   }
   d->y = d->B * d->s;
+  d->Bs = d->y;
   for (int i = 0; i < n; ++i) {
     d->g(i) = rng.uniform(-1.0, 1.0);
   }
@@ -76,10 +77,11 @@ void BM_UpdateInverseFactor(benchmark::State& state)
 {
   auto d = make_data<mpc_size>();
   for (auto _ : state) {
-    // The update with y = B s leaves B (nearly) unchanged, so every repetition sees the same data.
+    // The update with y = B s leaves B = (Z Z^T)^{-1} (nearly) unchanged, so every repetition
+    // sees the same data.
     Vector<mpc_size> r = d->y;
-    benchmark::DoNotOptimize(damped_bfgs_update(d->B, d->s, r, d->Bs, true));
-    benchmark::DoNotOptimize(inverse_factor_update(d->Z, d->s, r, d->Bs, d->ws));
+    benchmark::DoNotOptimize(powell_damping(d->s, r, d->Bs, true));
+    benchmark::DoNotOptimize(inverse_factor_update(d->Z, d->s, r, d->Bs, 1e-8, d->ws));
     benchmark::ClobberMemory();
   }
 }
@@ -89,8 +91,8 @@ void BM_DenseQuasiNewtonStep(benchmark::State& state)
   auto d = make_data<global_size>();
   for (auto _ : state) {
     Vector<global_size> r = d->y;
-    benchmark::DoNotOptimize(damped_bfgs_update(d->B, d->s, r, d->Bs, false));
-    benchmark::DoNotOptimize(inverse_factor_update(d->Z, d->s, r, d->Bs, d->ws));
+    benchmark::DoNotOptimize(powell_damping(d->s, r, d->Bs, false));
+    benchmark::DoNotOptimize(inverse_factor_update(d->Z, d->s, r, d->Bs, 1e-8, d->ws));
     d->ws.w.noalias() = d->Z.transpose() * d->g;
     d->d.noalias() = -d->Z * d->ws.w;
     benchmark::ClobberMemory();
