@@ -29,6 +29,7 @@ using Collocation = CollocationProblem<models::Planar4, kNodes, IkLevel::velocit
 
 struct Outcome {
   double seconds = 0.0;
+  double evaluation_seconds = 0.0;  // of seconds, the time inside the problem's evaluations
   double objective = 0.0;
   int iterations = 0;
   std::vector<Eigen::Vector4d> u;
@@ -73,18 +74,75 @@ std::vector<Eigen::Vector4d> asc_guess(const ObstacleScenario& sc, const Obstacl
   return u;
 }
 
-// One solve from x0, timed `repeat` times from scratch; seconds is the median (the solves are
-// deterministic, so every repetition returns the same iterate).
+// The problem as the solver sees it, with the wall time inside its evaluations summed. The rest of
+// a solve is the solver's own work (QP, model update, line search), the same for analytic and
+// forward-difference derivatives, so the ratio of the evaluation times is what the whole-solve
+// ratio would be if that work were free.
+template <typename P>
+class TimedEvaluations {
+public:
+  static constexpr int num_variables = P::num_variables;
+  static constexpr int num_equality = P::num_equality;
+  static constexpr int num_inequality = P::num_inequality;
+  using X = optim::Vector<num_variables>;
+  using Ce = optim::Vector<num_equality>;
+  using Ci = optim::Vector<num_inequality>;
+  using Dc = optim::Matrix<num_equality, num_variables>;
+  using Dg = optim::Matrix<num_inequality, num_variables>;
+
+  explicit TimedEvaluations(P& problem) : problem_(problem) {}
+
+  void bounds(X& lower, X& upper) const { problem_.bounds(lower, upper); }
+  void inequality_bounds(Ci& lower, Ci& upper) const
+    requires optim::HasInequalityBounds<P>
+  {
+    problem_.inequality_bounds(lower, upper);
+  }
+  bool evaluate_functions(const X& x, double& f, Ce& c, Ci& g)
+  {
+    return timed([&] { return problem_.evaluate_functions(x, f, c, g); });
+  }
+  bool evaluate_gradients(const X& x, X& grad, Dc& dc, Dg& dg)
+  {
+    return timed([&] { return problem_.evaluate_gradients(x, grad, dc, dg); });
+  }
+  bool evaluate_functions_and_gradients(const X& x, double& f, Ce& c, Ci& g, X& grad, Dc& dc, Dg& dg)
+    requires optim::HasCombinedEvaluation<P>
+  {
+    return timed([&] { return problem_.evaluate_functions_and_gradients(x, f, c, g, grad, dc, dg); });
+  }
+
+  double seconds() const { return seconds_; }
+
+private:
+  template <typename Work>
+  bool timed(const Work& work)
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool ok = work();
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return ok;
+  }
+
+  P& problem_;
+  double seconds_ = 0.0;
+};
+
+// One solve from x0, timed `repeat` times from scratch; seconds and evaluation_seconds are medians
+// (the solves are deterministic, so every repetition returns the same iterate).
 template <typename Problem, typename Wrapped>
 Outcome solve(Problem& problem, Wrapped& solved_problem, const typename Problem::X& x0, int iterations, int repeat)
 {
   std::vector<double> seconds;
+  std::vector<double> evaluation_seconds;
   Outcome o;
   for (int r = 0; r < repeat; ++r) {
-    auto solver = std::make_unique<optim::SqpSolver<Wrapped>>(settings(iterations));
+    TimedEvaluations<Wrapped> timed(solved_problem);
+    auto solver = std::make_unique<optim::SqpSolver<TimedEvaluations<Wrapped>>>(settings(iterations));
     const auto t0 = std::chrono::steady_clock::now();
-    solver->solve(solved_problem, x0);
+    solver->solve(timed, x0);
     seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    evaluation_seconds.push_back(timed.seconds());
     o.objective = solver->objective();
     o.iterations = solver->report().iterations;
     o.u.clear();
@@ -93,6 +151,7 @@ Outcome solve(Problem& problem, Wrapped& solved_problem, const typename Problem:
     }
   }
   o.seconds = summarize(seconds).median;
+  o.evaluation_seconds = summarize(evaluation_seconds).median;
   return o;
 }
 
@@ -253,23 +312,29 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
         "Global mode, 39 nodes, l = 20 l_CA + l_u, position, velocity and acceleration limits, in-house SQP, "
         "ASC initial guess. Seed (MATLAB): shooting 10.96 s vs 691.01 s (63x), collocation 20.57 s vs 1366.20 s "
         "(66x), 5 iterations. Solve times are medians of "
-     << options.repeat << " solves from scratch.\n\n";
-  MarkdownTable t({"method", "budget", "analytic [s]", "forward diff. [s]", "ratio", "iterations (a / fd)",
+     << options.repeat
+     << " solves from scratch. Of each, the time inside the problem's evaluations is timed apart: the rest is the "
+        "solver's own work (QP, BFGS update, line search), which both variants share, so the ratio of the "
+        "evaluation times is what the whole solve would reach if that work were free.\n\n";
+  MarkdownTable t({"method", "budget", "analytic [s]", "forward diff. [s]", "ratio",
+                   "of which in evaluations [s] (a / fd)", "ratio of the evaluations", "iterations (a / fd)",
                    "objective (a / fd)", "executed min distance [m] (a)"});
   std::vector<std::string> csv_methods;
-  std::vector<std::vector<double>> csv(9);
+  std::vector<std::vector<double>> csv(11);
   for (const auto& r : rows) {
     const MotionFacts m = execute(sc, r.analytic.u);
     csv_methods.push_back(r.method);
-    const std::array<double, 9> values = {static_cast<double>(r.iteration_limit),
-                                          r.analytic.seconds,
-                                          r.fd.seconds,
-                                          r.fd.seconds / r.analytic.seconds,
-                                          static_cast<double>(r.analytic.iterations),
-                                          static_cast<double>(r.fd.iterations),
-                                          r.analytic.objective,
-                                          r.fd.objective,
-                                          m.min_distance};
+    const std::array<double, 11> values = {static_cast<double>(r.iteration_limit),
+                                           r.analytic.seconds,
+                                           r.fd.seconds,
+                                           r.fd.seconds / r.analytic.seconds,
+                                           r.analytic.evaluation_seconds,
+                                           r.fd.evaluation_seconds,
+                                           static_cast<double>(r.analytic.iterations),
+                                           static_cast<double>(r.fd.iterations),
+                                           r.analytic.objective,
+                                           r.fd.objective,
+                                           m.min_distance};
     for (std::size_t c = 0; c < values.size(); ++c) {
       csv[c].push_back(values[c]);
     }
@@ -277,12 +342,15 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
     std::snprintf(obj, sizeof obj, "%.5g / %.5g", r.analytic.objective, r.fd.objective);
     t.add_row({r.method, r.budget, format(r.analytic.seconds, 4), format(r.fd.seconds, 4),
                format(r.fd.seconds / r.analytic.seconds, 1) + "x",
+               format(r.analytic.evaluation_seconds, 4) + " / " + format(r.fd.evaluation_seconds, 4),
+               format(r.fd.evaluation_seconds / r.analytic.evaluation_seconds, 1) + "x",
                std::to_string(r.analytic.iterations) + " / " + std::to_string(r.fd.iterations), obj,
                format(m.min_distance, 3)});
   }
   md << t.str() << "\n";
   write_csv(options.output_dir + "/b2_obstacle_gradients.csv",
-            {"method", "iteration_limit", "analytic_s", "forward_difference_s", "ratio", "iterations_analytic",
+            {"method", "iteration_limit", "analytic_s", "forward_difference_s", "ratio", "analytic_evaluations_s",
+             "forward_difference_evaluations_s", "iterations_analytic",
              "iterations_forward_difference", "objective_analytic", "objective_forward_difference",
              "executed_min_distance_m"},
             csv, csv_methods);
