@@ -76,6 +76,8 @@ public:
     hz.qd_initial = qd0;
     hz.u_previous = u_applied;
     hz.sample(trajectory);
+    solve_started_ = false;
+    last_solve_status_ = optim::SolveStatus::running;
     if constexpr (in_nullspace_basis) {
       if (!set_nullspace_basis(q0)) {
         status_ = PlannerStatus::failed;
@@ -88,6 +90,7 @@ public:
     } else {
       nlp_x0_ = x0_;
     }
+    solve_started_ = true;
     if (settings_.keep_hessian && has_previous_) {
       solver_.start_warm(nlp(), nlp_x0_);
     } else {
@@ -143,8 +146,10 @@ public:
 
   [[nodiscard]] const Plan& plan() const { return plan_; }
   [[nodiscard]] PlannerStatus status() const { return status_; }
+  // The status and counters of this horizon's solve: running and zeros while none has finished or
+  // when the horizon failed before its solve started (no nullspace basis at q0).
   [[nodiscard]] optim::SolveStatus solver_status() const { return last_solve_status_; }
-  [[nodiscard]] const optim::SqpReport& report() const { return solver_.report(); }
+  [[nodiscard]] const optim::SqpReport& report() const { return solve_started_ ? solver_.report() : no_solve_; }
   [[nodiscard]] const Problem& problem() const { return problem_; }
   [[nodiscard]] InitialGuess guess_used() const { return guess_used_; }
   [[nodiscard]] const X& initial_guess() const { return x0_; }
@@ -309,6 +314,8 @@ private:
   bool has_previous_ = false;
   PlannerStatus status_ = PlannerStatus::idle;
   optim::SolveStatus last_solve_status_ = optim::SolveStatus::running;
+  bool solve_started_ = false;
+  static constexpr optim::SqpReport no_solve_{};
   InitialGuess guess_used_ = InitialGuess::asc;
 };
 

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -101,6 +102,22 @@ TEST(PredictiveControllerB3, InNullspaceCoordinatesExecutesTheSameMotion)
   EXPECT_NEAR(nullspace.m_min / nullspace.m0, joint_space.m_min / joint_space.m0, 1e-3);
   EXPECT_LT(nullspace.max_task_error, 2e-3);
   EXPECT_LE(nullspace.max_speed_ratio, 1.0 + 1e-3);
+}
+
+// A horizon that fails before its solve (no nullspace basis at a non-finite start) reports no
+// solve, not the counters and status of the horizon before it.
+TEST(PredictiveController, AHorizonWithoutANullspaceBasisReportsNoSolve)
+{
+  const StraightLineTrajectory<6> line = b3::trajectory();
+  auto controller =
+      std::make_unique<b3::NullspaceController>(panda, kB3Cost, PkcSettings{}, b3_settings(InitialGuess::asc));
+  ASSERT_EQ(controller->solve(line, 0.0, b3::start(), Vec7::Zero(), Vec7::Zero()), PlannerStatus::done);
+  ASSERT_GT(controller->report().iterations, 0);
+  const Vec7 nan = Vec7::Constant(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_EQ(controller->solve(line, 0.1, nan, Vec7::Zero(), Vec7::Zero()), PlannerStatus::failed);
+  EXPECT_EQ(controller->report().iterations, 0);
+  EXPECT_EQ(controller->report().function_evaluations, 0);
+  EXPECT_EQ(controller->solver_status(), optim::SolveStatus::running);
 }
 
 TEST(PredictiveControllerB3, FirstControlOfEveryHorizonContinuesTheAppliedOne)
