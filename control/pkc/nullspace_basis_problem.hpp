@@ -10,10 +10,10 @@
 // the variables and a BFGS model (R/N)^2 the size (measured in benchmark B3).
 //
 // An NLP of the optim::SqpSolver interface around `Inner` (a ShootingProblem: controls only, no
-// bounds on them, limit rows two-sided): values pass through; derivatives are the inner ones
-// times Z, block column by block column.
+// bounds on them, limit rows two-sided): values pass through; the derivatives are the inner
+// problem's with respect to the coordinates, whose sensitivity sweep carries Z's R columns per
+// control instead of N (ShootingProblem::evaluate_gradients_in_basis).
 
-#include "optim/combined_evaluation.hpp"
 #include "optim/types.hpp"
 
 #include <Eigen/Core>
@@ -81,61 +81,21 @@ public:
                           optim::Matrix<num_inequality, num_variables>& dg)
   {
     to_controls(r, u_);
-    if (!inner_.evaluate_gradients(u_, inner_grad_, inner_dc_, inner_dg_)) {
-      return false;
-    }
-    transform(grad_f, dg);
-    return true;
+    return inner_.evaluate_gradients_in_basis(u_, basis_, grad_f, dg);
   }
 
-  bool evaluate_functions_and_gradients(const X& r, double& f, optim::Vector<0>& c,
-                                        optim::Vector<num_inequality>& g, X& grad_f,
-                                        optim::Matrix<0, num_variables>&,
+  bool evaluate_functions_and_gradients(const X& r, double& f, optim::Vector<0>&, optim::Vector<num_inequality>& g,
+                                        X& grad_f, optim::Matrix<0, num_variables>&,
                                         optim::Matrix<num_inequality, num_variables>& dg)
-    requires optim::HasCombinedEvaluation<Inner>
   {
     to_controls(r, u_);
-    if (!inner_.evaluate_functions_and_gradients(u_, f, c, g, inner_grad_, inner_dc_, inner_dg_)) {
-      return false;
-    }
-    transform(grad_f, dg);
-    return true;
+    return inner_.evaluate_functions_and_gradients_in_basis(u_, basis_, f, g, grad_f, dg);
   }
 
 private:
-  // d/dr_k = (d/du_k) Z: per node, the inner block column (rows x N) times Z (N x R). Loops over
-  // the column-major data: Eigen's product of such large fixed-size blocks may ask for a heap
-  // temporary.
-  void transform(X& grad_f, optim::Matrix<num_inequality, num_variables>& dg) const
-  {
-    constexpr Eigen::Index rows = num_inequality;
-    for (int k = 0; k < nodes; ++k) {
-      for (int c = 0; c < R; ++c) {
-        const int col = k * R + c;
-        double g = 0.0;
-        double* out = dg.data() + col * rows;
-        for (Eigen::Index row = 0; row < rows; ++row) {
-          out[row] = 0.0;
-        }
-        for (int i = 0; i < N; ++i) {
-          const double z = basis_(i, c);
-          g += z * inner_grad_(k * N + i);
-          const double* in = inner_dg_.data() + (k * N + i) * rows;
-          for (Eigen::Index row = 0; row < rows; ++row) {
-            out[row] += z * in[row];
-          }
-        }
-        grad_f(col) = g;
-      }
-    }
-  }
-
   Inner& inner_;
   Basis basis_ = Basis::Zero();
   InnerX u_ = InnerX::Zero();
-  InnerX inner_grad_ = InnerX::Zero();
-  optim::Matrix<0, Inner::num_variables> inner_dc_;
-  optim::Matrix<num_inequality, Inner::num_variables> inner_dg_;
 };
 
 }  // namespace pkc

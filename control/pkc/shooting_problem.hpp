@@ -117,7 +117,7 @@ public:
     if (!rollout(x, Derivatives::first_order)) {
       return false;
     }
-    differentiate(grad_f, dg);
+    differentiate<N>(nullptr, grad_f, dg);
     return true;
   }
 
@@ -133,7 +133,43 @@ public:
     }
     f = objective_value();
     fill_limit_values(g);
-    differentiate(grad_f, dg);
+    differentiate<N>(nullptr, grad_f, dg);
+    return true;
+  }
+
+  // Derivatives with respect to coordinates r_k of the free controls in one basis Z (N x C) for
+  // all nodes, u_k = Z r_k (nullspace_basis_problem.hpp): grad_r = (d/du) Z and the limit Jacobian
+  // times Z, block column by block column, by the same sweep started from B_j Z instead of B_j, so
+  // that it carries N x C sensitivities per control instead of N x N. x holds the controls u.
+  template <int C>
+  using BasisX = optim::Vector<free_nodes * C>;
+  template <int C>
+  using BasisJacobian = optim::Matrix<num_inequality, free_nodes * C>;
+
+  template <int C>
+  bool evaluate_gradients_in_basis(const X& x, const Eigen::Matrix<double, N, C>& Z, BasisX<C>& grad_r,
+                                   BasisJacobian<C>& dg)
+  {
+    static_assert(C < N, "a basis of fewer directions than controls");
+    if (!rollout(x, Derivatives::first_order)) {
+      return false;
+    }
+    differentiate<C>(&Z, grad_r, dg);
+    return true;
+  }
+
+  template <int C>
+  bool evaluate_functions_and_gradients_in_basis(const X& x, const Eigen::Matrix<double, N, C>& Z, double& f,
+                                                 optim::Vector<num_inequality>& g, BasisX<C>& grad_r,
+                                                 BasisJacobian<C>& dg)
+  {
+    static_assert(C < N, "a basis of fewer directions than controls");
+    if (!rollout(x, Derivatives::first_order)) {
+      return false;
+    }
+    f = objective_value();
+    fill_limit_values(g);
+    differentiate<C>(&Z, grad_r, dg);
     return true;
   }
 
@@ -147,17 +183,24 @@ private:
   using Nodes = std::array<T, static_cast<std::size_t>(K)>;
   static constexpr auto at(int k) { return static_cast<std::size_t>(k); }
 
-  // grad f and the limit Jacobian from the derivatives of the last rollout.
-  void differentiate(X& grad_f, optim::Matrix<num_inequality, num_variables>& dg) const
+  // The directions of one control's sweep: the controls themselves (C == N, no Z) or the C < N
+  // columns of a basis Z.
+  template <int C>
+  using Directions = Eigen::Matrix<double, N, C>;
+
+  // grad f and the limit Jacobian from the derivatives of the last rollout, with respect to the
+  // controls (C == N, Z unused) or to their coordinates in the basis Z.
+  template <int C>
+  void differentiate(const Directions<C>* Z, BasisX<C>& grad, BasisJacobian<C>& dg) const
   {
     const bool adjoint = gradient_method_ == ObjectiveGradient::adjoint && velocity_level;
     if (adjoint) {
-      adjoint_gradient(grad_f);
+      adjoint_gradient<C>(Z, grad);
     }
     if (num_inequality > 0 || !adjoint) {
       for (int j = first_free; j < K; ++j) {
-        zero_independent_rows(j, dg);
-        sweep_sensitivities(j, adjoint ? nullptr : &grad_f, dg);
+        zero_independent_rows<C>(j, dg);
+        sweep_sensitivities<C>(j, Z, adjoint ? nullptr : &grad, dg);
       }
     }
   }
@@ -227,17 +270,24 @@ private:
   }
 
   // Reverse sweep of the Euler recursion (velocity level): p_k = w_k l_q,k + (I + h A_k)^T p_{k+1},
-  // dphi/du_k = w_k l_u,k + h B_k^T p_{k+1}. O(K N^2) instead of O(K^2 N^3).
-  void adjoint_gradient(X& grad) const
+  // dphi/du_k = w_k l_u,k + h B_k^T p_{k+1} (times Z in a basis). O(K N^2) instead of O(K^2 N^3).
+  template <int C>
+  void adjoint_gradient(const Directions<C>* Z, BasisX<C>& grad) const
   {
     const double h = horizon_.h;
     Vec p = Vec::Zero();  // p_{k+1}
     for (int k = horizon_.node_count - 1; k >= 0; --k) {
       const double w = horizon_.weight(k);
       if (k >= first_free) {
-        auto g = grad.template segment<N>((k - first_free) * N);
-        g = w * lu_[at(k)];
-        g.noalias() += h * B_[at(k)].transpose() * p;
+        auto g = grad.template segment<C>((k - first_free) * C);
+        if constexpr (C == N) {
+          g = w * lu_[at(k)];
+          g.noalias() += h * B_[at(k)].transpose() * p;
+        } else {
+          Vec du = w * lu_[at(k)];
+          du.noalias() += h * B_[at(k)].transpose() * p;
+          g.noalias() = Z->transpose() * du;
+        }
       }
       Vec p_k = w * lq_[at(k)] + p;
       p_k.noalias() += h * A_[at(k)].transpose() * p;
@@ -245,7 +295,7 @@ private:
     }
     for (int k = horizon_.node_count; k < K; ++k) {
       if (k >= first_free) {
-        grad.template segment<N>((k - first_free) * N).setZero();
+        grad.template segment<C>((k - first_free) * C).setZero();
       }
     }
   }
@@ -311,17 +361,18 @@ private:
   // The rows of u_j's block column the sweep does not write: per kind, one contiguous run of the
   // column-major Jacobian for the nodes before the first that depends on u_j and one for the
   // inactive nodes beyond node_count; all of them for a control of an inactive node.
-  void zero_independent_rows(int j, optim::Matrix<num_inequality, num_variables>& dg) const
+  template <int C>
+  void zero_independent_rows(int j, BasisJacobian<C>& dg) const
   {
     if constexpr (num_inequality > 0) {
-      const int col = (j - first_free) * N;
+      const int col = (j - first_free) * C;
       if (j >= horizon_.node_count) {
-        dg.template middleCols<N>(col).setZero();
+        dg.template middleCols<C>(col).setZero();
         return;
       }
       const auto zero = [&](int row, int count) {
         if (count > 0) {
-          dg.template middleCols<N>(col).middleRows(row, N * count).setZero();
+          dg.template middleCols<C>(col).middleRows(row, N * count).setZero();
         }
       };
       for (const RowKind& kind : row_kinds(j)) {
@@ -338,41 +389,58 @@ private:
   // velocity on velocity level) and S_qdd = dqdd_k/du_j (acceleration level), zero up to node j,
   // carried from node to node in locals and written straight into the limit rows (3d), so that
   // no block column is stored and read back. With grad, also seed eq. (16) for u_j's block of
-  // grad f, summed with the trapezoidal weights of (4a). Flattened: GCC had left Eigen's 4 x 4
-  // copies of this loop as calls, which took twice the time.
-  [[gnu::flatten]] void sweep_sensitivities(int j, X* grad, optim::Matrix<num_inequality, num_variables>& dg) const
+  // grad f, summed with the trapezoidal weights of (4a). In a basis Z the same recursions carry
+  // dq_k/dr_j = S_q Z from B_j Z on. Flattened: GCC had left Eigen's 4 x 4 copies of this loop as
+  // calls, which took twice the time.
+  template <int C>
+  [[gnu::flatten]] void sweep_sensitivities(int j, const Directions<C>* Z, BasisX<C>* grad, BasisJacobian<C>& dg) const
   {
+    using Dir = Directions<C>;
+    using Coordinates = Eigen::Matrix<double, C, 1>;
     const double h = horizon_.h;
     const int n_nodes = horizon_.node_count;
-    const int col = (j - first_free) * N;
+    const int col = (j - first_free) * C;
     if (j >= n_nodes) {
       if (grad != nullptr) {
-        grad->template segment<N>(col).setZero();
+        grad->template segment<C>(col).setZero();
       }
       return;
     }
+    // B_j times the directions: B_j itself for the controls.
+    const auto input = [&](int k) -> Dir {
+      if constexpr (C == N) {
+        return B_[at(k)];
+      } else {
+        return B_[at(k)] * *Z;
+      }
+    };
     const auto [position_rows, velocity_rows, acceleration_rows] = row_kinds(j);
     // The block of `kind` at node k, if u_j's block column has it: S may be an expression.
     const auto put = [&](const RowKind& kind, int k, const auto& S) {
       if constexpr (num_inequality > 0) {
         if (k >= kind.dependent && k >= kind.first && k < kind.first + kind.count) {
-          dg.template block<N, N>(kind.row + N * (k - kind.first), col) = S;
+          dg.template block<N, C>(kind.row + N * (k - kind.first), col) = S;
         }
       }
     };
-    Vec g = horizon_.weight(j) * lu_[at(j)];
-    Mat Sq = Mat::Zero();
+    Coordinates g;
+    if constexpr (C == N) {
+      g = horizon_.weight(j) * lu_[at(j)];
+    } else {
+      g.noalias() = Z->transpose() * (horizon_.weight(j) * lu_[at(j)]);
+    }
+    Dir Sq = Dir::Zero();
     if constexpr (velocity_level) {
       // The acceleration at node m is a difference of S_qd at m - 1, m and m + 1 (one-sided at the
       // ends), so its row is written one node late, from the last three S_qd kept by k mod 3.
       const double inv_h = 1.0 / h;
-      std::array<Mat, 3> Sqd;
+      std::array<Dir, 3> Sqd;
       Sqd[at((j + 1) % 3)].setZero();  // node j - 2
       Sqd[at((j + 2) % 3)].setZero();  // node j - 1
       for (int k = j; k < n_nodes; ++k) {
-        Mat& S = Sqd[at(k % 3)];
+        Dir& S = Sqd[at(k % 3)];
         if (k == j) {
-          S = B_[at(k)];
+          S = input(k);
         } else {
           S.noalias() = A_[at(k)] * Sq;
         }
@@ -389,18 +457,18 @@ private:
         Sq += h * S;  // seed eq. (14)
       }
       const int last = n_nodes - 1;
-      const Mat& S_last = Sqd[at(last % 3)];
+      const Dir& S_last = Sqd[at(last % 3)];
       if (last == 0) {
-        put(acceleration_rows, last, Mat::Zero());
+        put(acceleration_rows, last, Dir::Zero());
       } else {
         put(acceleration_rows, last, (S_last - Sqd[at((last + 2) % 3)]) * inv_h);
       }
     } else {
-      Mat Sqd = Mat::Zero();
-      Mat Sqdd;
+      Dir Sqd = Dir::Zero();
+      Dir Sqdd;
       for (int k = j; k < n_nodes; ++k) {
         if (k == j) {
-          Sqdd = B_[at(k)];
+          Sqdd = input(k);
         } else {
           Sqdd.noalias() = A_[at(k)] * Sq;
           Sqdd.noalias() += Aqd_[at(k)] * Sqd;
@@ -416,7 +484,7 @@ private:
       }
     }
     if (grad != nullptr) {
-      grad->template segment<N>(col) = g;
+      grad->template segment<C>(col) = g;
     }
   }
 

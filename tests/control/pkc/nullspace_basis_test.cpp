@@ -1,6 +1,6 @@
 // Nullspace coordinates for the PKC: the basis of null(J), the shooting problem in those
-// coordinates (values and analytic derivatives against central differences), and the B3
-// controller solved in them.
+// coordinates (values, analytic derivatives against central differences and the sweep in the
+// basis against the joint-space derivatives times Z), and the B3 controller solved in them.
 
 #include "control/ik/nullspace_basis.hpp"
 #include "control/models/panda.hpp"
@@ -17,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -136,6 +137,87 @@ TEST(NullspaceBasisProblem, AnalyticDerivativesMatchCentralDifferences)
     EXPECT_EQ(one_pass->grad, ev->grad);
     EXPECT_EQ(one_pass->dg, ev->dg);
   }
+}
+
+// The sweep in the basis against the algebra it replaces: per node, the joint-space block column
+// times Z (and grad_u times Z). Both levels, both objective gradients, with the continuity
+// constraint and idle nodes, R = 1 (Panda) and R = 2 (planar4).
+template <typename P, int R, typename Model>
+void expect_basis_derivatives_are_the_joint_ones_times_z(const Model& model, const auto& cost,
+                                                         int node_count, ObjectiveGradient method)
+{
+  constexpr int N = P::N;
+  constexpr int nodes = P::free_nodes;
+  constexpr int ni = P::num_inequality;
+  auto p = std::make_unique<P>(model, cost, PkcSettings{});
+  test::set_up_horizon(p->horizon(), model, Eigen::Vector3d(0.5, 0.6, 0.2), 2.0, node_count);
+  p->set_objective_gradient(method);
+  ChainEvaluation<N, Model::task_dim> e;
+  evaluate_chain(model, p->horizon().q_initial, PseudoInverseSettings{}, Derivatives::none, e);
+  Eigen::Matrix<double, N, R> Z;
+  ASSERT_TRUE(nullspace_basis<R>(e.pinv.nullspace, Z));
+  SplitMix64 rng(17);
+  typename P::X u;
+  for (int k = 0; k < nodes; ++k) {
+    Eigen::Matrix<double, R, 1> r;
+    for (int i = 0; i < R; ++i) {
+      r(i) = rng.uniform(-1.0, 1.0);
+    }
+    u.template segment<N>(k * N) = Z * r;
+  }
+  auto joint = std::make_unique<test::NlpEvaluation<P>>();
+  ASSERT_TRUE(joint->functions(*p, u));
+  ASSERT_TRUE(joint->gradients(*p, u));
+  auto grad_r = std::make_unique<typename P::template BasisX<R>>();
+  auto dg_r = std::make_unique<typename P::template BasisJacobian<R>>();
+  ASSERT_TRUE(p->evaluate_gradients_in_basis(u, Z, *grad_r, *dg_r));
+  auto expected_dg = std::make_unique<optim::Matrix<ni, nodes * R>>();
+  typename P::template BasisX<R> expected_grad;
+  for (int k = 0; k < nodes; ++k) {
+    expected_dg->template middleCols<R>(k * R) = joint->dg.template middleCols<N>(k * N) * Z;
+    expected_grad.template segment<R>(k * R) = Z.transpose() * joint->grad.template segment<N>(k * N);
+  }
+  const double scale = std::max(1.0, expected_dg->template lpNorm<Eigen::Infinity>());
+  EXPECT_LT((*dg_r - *expected_dg).template lpNorm<Eigen::Infinity>(), 1e-12 * scale);
+  EXPECT_LT((*grad_r - expected_grad).template lpNorm<Eigen::Infinity>(),
+            1e-12 * std::max(1.0, expected_grad.template lpNorm<Eigen::Infinity>()));
+  double f = 0.0;
+  optim::Vector<ni> g;
+  auto one_pass_grad = std::make_unique<typename P::template BasisX<R>>();
+  auto one_pass_dg = std::make_unique<typename P::template BasisJacobian<R>>();
+  ASSERT_TRUE(p->evaluate_functions_and_gradients_in_basis(u, Z, f, g, *one_pass_grad, *one_pass_dg));
+  EXPECT_EQ(f, joint->f);
+  EXPECT_EQ(g, joint->g);
+  EXPECT_EQ(*one_pass_grad, *grad_r);
+  EXPECT_EQ(*one_pass_dg, *dg_r);
+}
+
+using PlanarObjective = WeightedObjective<4, 2, 4>;
+const PlanarObjective kPlanarCost{{4.0, 2.0, 1.0, -0.5, 0.3}};
+const Objective kPandaCost{{4.0, 2.0, 1.0, -1.0, 0.3}};
+constexpr LimitRows kAllLimits{true, true, true};
+
+TEST(ShootingProblemInABasis, VelocityLevelSweepEqualsTheJointSpaceDerivativesTimesZ)
+{
+  using Panda = ShootingProblem<models::Panda, 6, IkLevel::velocity, kAllLimits, true, Objective>;
+  using Planar = ShootingProblem<models::Planar4, 8, IkLevel::velocity, kAllLimits, true, PlanarObjective>;
+  for (const ObjectiveGradient method : {ObjectiveGradient::adjoint, ObjectiveGradient::forward_sensitivity}) {
+    expect_basis_derivatives_are_the_joint_ones_times_z<Panda, 1>(panda, kPandaCost, 6, method);
+    expect_basis_derivatives_are_the_joint_ones_times_z<Planar, 2>(planar, kPlanarCost, 8, method);
+    expect_basis_derivatives_are_the_joint_ones_times_z<Planar, 2>(planar, kPlanarCost, 5, method);  // idle nodes
+  }
+}
+
+TEST(ShootingProblemInABasis, AccelerationLevelSweepEqualsTheJointSpaceDerivativesTimesZ)
+{
+  using Panda = ShootingProblem<models::Panda, 6, IkLevel::acceleration, kAllLimits, true, Objective>;
+  using Planar = ShootingProblem<models::Planar4, 8, IkLevel::acceleration, kAllLimits, false, PlanarObjective>;
+  expect_basis_derivatives_are_the_joint_ones_times_z<Panda, 1>(panda, kPandaCost, 6,
+                                                                ObjectiveGradient::forward_sensitivity);
+  expect_basis_derivatives_are_the_joint_ones_times_z<Planar, 2>(planar, kPlanarCost, 8,
+                                                                 ObjectiveGradient::forward_sensitivity);
+  expect_basis_derivatives_are_the_joint_ones_times_z<Planar, 2>(planar, kPlanarCost, 6,
+                                                                 ObjectiveGradient::forward_sensitivity);
 }
 
 // The B3 controller in nullspace coordinates: one variable per node; its plans move the arm like
