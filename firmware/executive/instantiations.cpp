@@ -21,6 +21,11 @@ template class PkcPlanner<models::Panda, panda::kPkcNodes, pkc::IkLevel::velocit
 template class MpcTask<panda::kJoints, panda::kTaskDim, panda::kCapsules, panda::kPkcNodes, panda::PkcPlanner,
                        panda::Trajectory>;
 template class DeterministicExecutive<panda::PkcServo, panda::PkcMpc, NullStopwatch>;
+template class PkcPlanner<models::Panda, panda::kPkcNodes, pkc::IkLevel::velocity, LimitRows{true, true, false},
+                          panda::PkcObjective, ControlCoordinates::nullspace_basis>;
+template class MpcTask<panda::kJoints, panda::kTaskDim, panda::kCapsules, panda::kPkcNodes,
+                       panda::PkcNullspacePlanner, panda::Trajectory>;
+template class DeterministicExecutive<panda::PkcServo, panda::PkcNullspaceMpc, NullStopwatch>;
 template class EventLog<256>;
 template class OverrunLog<64>;
 

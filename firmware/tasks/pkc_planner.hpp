@@ -23,12 +23,13 @@
 
 namespace pkc::firmware {
 
-template <typename Model, int K, pkc::IkLevel Level, LimitRows Limits, typename Objective>
+template <typename Model, int K, pkc::IkLevel Level, LimitRows Limits, typename Objective,
+          ControlCoordinates Coordinates = ControlCoordinates::joint_space>
 class PkcPlanner {
 public:
   static constexpr int N = Model::dof;
   static constexpr int M = Model::task_dim;
-  using Controller = PredictiveController<Model, K, Level, Limits, Objective>;
+  using Controller = PredictiveController<Model, K, Level, Limits, Objective, Coordinates>;
   using Plan = NullspacePlan<N, K>;
   using Trajectory = StraightLineTrajectory<M>;
 
@@ -103,6 +104,13 @@ using PkcPlan = PkcPlanner::Plan;
 using PkcPlanBuffer = TripleBuffer<PkcPlan>;
 using PkcServo = ServoTask<kJoints, kTaskDim, kCapsules, kPkcNodes, Trajectory>;
 using PkcMpc = MpcTask<kJoints, kTaskDim, kCapsules, kPkcNodes, PkcPlanner, Trajectory>;
+// The same PKC with one variable per node, the control's coordinate in the nullspace basis at each
+// horizon's start (benchmark B3 measures both): the same executed motion from a controller of
+// 88 kB instead of 470 kB, for targets where RAM is the constraint. Same plans, servo and buffer.
+using PkcNullspacePlanner = firmware::PkcPlanner<models::Panda, kPkcNodes, pkc::IkLevel::velocity,
+                                                 LimitRows{true, true, false}, PkcObjective,
+                                                 ControlCoordinates::nullspace_basis>;
+using PkcNullspaceMpc = MpcTask<kJoints, kTaskDim, kCapsules, kPkcNodes, PkcNullspacePlanner, Trajectory>;
 
 inline const PkcObjective kManipulabilityObjective = scenarios::panda_manipulability::objective();
 

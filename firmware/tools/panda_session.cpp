@@ -121,7 +121,7 @@ void run_frames(Method method, R& runtime, SessionJoints& joints, const panda::R
                 std::int64_t duration_ns, std::int64_t until_ns, SessionResult& result)
 {
   const SteadyStopwatch watch;
-  const bool with_mpc = method == Method::asc_planner || method == Method::pkc;
+  const bool with_mpc = uses_mpc(method);
   using Executive = DeterministicExecutive<typename R::ServoTask, typename R::MpcTask, SteadyStopwatch>;
   Executive executive(default_schedule(), runtime.servo, with_mpc ? &runtime.mpc : nullptr, watch, result.ready_ns);
   if (runtime.servo.start(result.ready_ns) != ServoStartStatus::ok) {
@@ -177,6 +177,8 @@ const char* method_label(Method method)
     return "ASC planner (MPC)";
   case Method::pkc:
     return "PKC (MPC)";
+  case Method::pkc_nullspace:
+    return "PKC nullspace (MPC)";
   }
   return "?";
 }
@@ -192,6 +194,8 @@ const char* method_option(Method method)
     return "asc-planner";
   case Method::pkc:
     return "pkc";
+  case Method::pkc_nullspace:
+    return "pkc-nullspace";
   }
   return "?";
 }
@@ -367,11 +371,16 @@ SessionResult run_session(Method method, CanBackend& backend, std::int64_t durat
   const panda::Reference reference{&trajectory, result.ready_ns};
 
   ServoSettings servo_settings;
-  servo_settings.expect_plans = method == Method::asc_planner || method == Method::pkc;
+  servo_settings.expect_plans = uses_mpc(method);
   servo_settings.fallback = method == Method::rmrc ? AscLaw{} : manipulability_asc(50.0);
 
   if (method == Method::pkc) {
     using R = Runtime<panda::PkcServo, panda::PkcPlanner, panda::PkcMpc, panda::PkcPlanBuffer>;
+    auto runtime = std::make_unique<R>(reference, servo_settings, *joints, panda::kManipulabilityObjective, PkcSettings{},
+                                       panda::pkc_settings());
+    run_frames(method, *runtime, *joints, reference, duration_ns, until_ns, result);
+  } else if (method == Method::pkc_nullspace) {
+    using R = Runtime<panda::PkcServo, panda::PkcNullspacePlanner, panda::PkcNullspaceMpc, panda::PkcPlanBuffer>;
     auto runtime = std::make_unique<R>(reference, servo_settings, *joints, panda::kManipulabilityObjective, PkcSettings{},
                                        panda::pkc_settings());
     run_frames(method, *runtime, *joints, reference, duration_ns, until_ns, result);

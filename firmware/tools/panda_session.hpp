@@ -31,9 +31,14 @@ enum class Method : std::uint8_t {
   asc,          // servo-side ASC, u = 50 grad l_MM
   asc_planner,  // MPC task with the ASC planner (16-node plans)
   pkc,          // MPC task with the PKC (15-node plans, B3 settings)
+  pkc_nullspace,  // the same PKC in nullspace coordinates (one variable per node)
 };
 
-inline constexpr Method kAllMethods[] = {Method::rmrc, Method::asc, Method::asc_planner, Method::pkc};
+inline constexpr Method kAllMethods[] = {Method::rmrc, Method::asc, Method::asc_planner, Method::pkc,
+                                         Method::pkc_nullspace};
+
+// Whether the method runs the MPC task (and the servo follows its plans).
+[[nodiscard]] constexpr bool uses_mpc(Method method) { return method != Method::rmrc && method != Method::asc; }
 
 [[nodiscard]] const char* method_label(Method method);   // "ASC k=50 (servo)"
 [[nodiscard]] const char* method_option(Method method);  // "asc", as on the command line

@@ -21,12 +21,14 @@ namespace {
 using namespace pkc::tools;
 
 constexpr const char* kUsage =
-    "usage: pkc-demo [--method rmrc|asc|asc-planner|pkc]... [--duration SECONDS] [--report FILE] [--record DIR]\n"
+    "usage: pkc-demo [--method rmrc|asc|asc-planner|pkc|pkc-nullspace]... [--duration SECONDS] [--report FILE]\n"
+    "                [--record DIR]\n"
     "\n"
     "Runs the panda-manipulability scenario over the CiA 402 loopback (2 CAN FD buses, 7 drives) on the\n"
-    "deterministic executive, once per method (default: all four), and prints one row per method.\n"
+    "deterministic executive, once per method (default: all five), and prints one row per method.\n"
     "  --method M        run only M (repeatable): rmrc, asc (servo-side ASC k = 50), asc-planner (MPC with\n"
-    "                    the ASC planner), pkc (MPC with the PKC)\n"
+    "                    the ASC planner), pkc (MPC with the PKC), pkc-nullspace (the PKC in nullspace\n"
+    "                    coordinates: one variable per node)\n"
     "  --duration S      seconds of the scenario after the drives are up (default 6)\n"
     "  --report FILE     write the run report: JSON if FILE ends in .json, else markdown\n"
     "  --record DIR      write one candump -l log per bus and method: DIR/<method>-can0.log, DIR/<method>-can1.log\n"
@@ -119,10 +121,10 @@ int main(int argc, char** argv)
     failed = failed || !r.came_up || !r.stop_reason.empty();
     report.runs.push_back(std::move(r));
   }
-  std::printf("%-18s %8s %8s %7s %6s %10s %6s %6s %6s %5s | %-24s | %-24s\n", "method", "m0", "m_min", "% m0", "t[s]",
+  std::printf("%-19s %7s %8s %7s %6s %10s %6s %6s %6s %5s | %-24s | %-24s\n", "method", "m0", "m_min", "% m0", "t[s]",
               "track[mm]", "plans", "fb_pl", "fb_asc", "miss", "servo us med/p99/max", "MPC cycle us med/p99/max");
   for (const SessionResult& r : report.runs) {
-    std::printf("%-18s %8.4f %8.4f %6.1f%% %6.2f %10.3f %6u %6u %6u %5u | %7.1f %7.1f %8.1f | %7.0f %7.0f %8.0f%s%s\n",
+    std::printf("%-19s %7.4f %8.4f %6.1f%% %6.2f %10.3f %6u %6u %6u %5u | %7.1f %7.1f %8.1f | %7.0f %7.0f %8.0f%s%s\n",
                 method_label(r.method), r.m0, r.m_min, r.m0 > 0.0 ? 100.0 * r.m_min / r.m0 : 0.0, r.t_m_min,
                 1e3 * r.max_tracking_error, r.plans, r.previous_plan_fallbacks, r.asc_fallbacks, r.deadline_misses,
                 us(r.stats.servo.median_ns()), us(r.stats.servo.p99_ns()), us(r.stats.servo.max_ns()),

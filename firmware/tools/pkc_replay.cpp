@@ -19,7 +19,7 @@ namespace {
 using namespace pkc::tools;
 
 constexpr const char* kUsage =
-    "usage: pkc-replay [--method rmrc|asc|asc-planner|pkc] LOG...\n"
+    "usage: pkc-replay [--method rmrc|asc|asc-planner|pkc|pkc-nullspace] LOG...\n"
     "\n"
     "Replays candump -l logs of a Panda session (both buses: can0 and can1, in one file or one per bus) and\n"
     "compares every frame the master sends with the recorded one. The method must be the one recorded;\n"
@@ -51,7 +51,7 @@ int main(int argc, char** argv)
     if (arg == "--method") {
       method = i + 1 < argc ? parse_method(argv[++i]) : std::nullopt;
       if (!method) {
-        std::fprintf(stderr, "pkc-replay: --method needs one of rmrc, asc, asc-planner, pkc\n%s", kUsage);
+        std::fprintf(stderr, "pkc-replay: --method needs one of rmrc, asc, asc-planner, pkc, pkc-nullspace\n%s", kUsage);
         return 2;
       }
     } else if (arg.starts_with("-")) {

@@ -30,8 +30,9 @@ struct PkcRigOptions {
 };
 
 // Servo, PKC planner and MPC task for 15-node plans, built once (heap allowed here, at init).
+template <typename Planner = panda::PkcPlanner, typename Mpc = panda::PkcMpc>
 struct PkcRig {
-  using Executive = DeterministicExecutive<panda::PkcServo, panda::PkcMpc, SteadyStopwatch>;
+  using Executive = DeterministicExecutive<panda::PkcServo, Mpc, SteadyStopwatch>;
 
   explicit PkcRig(const PkcRigOptions& o = {})
       : trajectory(test::manipulability_trajectory()),
@@ -59,8 +60,8 @@ struct PkcRig {
   panda::PkcPlanBuffer plans;
   panda::SnapshotBuffer snapshots;
   panda::PkcServo servo;
-  panda::PkcPlanner planner;
-  panda::PkcMpc mpc;
+  Planner planner;
+  Mpc mpc;
   SteadyStopwatch stopwatch;
   Executive executive;
   bool started = false;
@@ -73,9 +74,10 @@ struct PkcRun {
   std::vector<panda::PkcPlan> plans;  // every published plan, in order
 };
 
+template <typename Rig = PkcRig<>>
 PkcRun run(const PkcRigOptions& options, int frames)
 {
-  auto rig = std::make_unique<PkcRig>(options);
+  auto rig = std::make_unique<Rig>(options);
   EXPECT_TRUE(rig->started);
   PkcRun r;
   r.targets.reserve(static_cast<std::size_t>(frames) * 14);
@@ -99,10 +101,11 @@ PkcRun run(const PkcRigOptions& options, int frames)
 
 
 static_assert(NullspacePlanner<panda::PkcPlanner, 7, panda::kPkcNodes>);
+static_assert(NullspacePlanner<panda::PkcNullspacePlanner, 7, panda::kPkcNodes>);
 
 TEST(PkcPlanner, KeepsManipulabilityAboveHalfOfTheStartOnTheDeterministicExecutive)
 {
-  auto rig = std::make_unique<PkcRig>();
+  auto rig = std::make_unique<PkcRig<>>();
   ASSERT_TRUE(rig->started);
   double m0 = 0.0;
   double m_min = 1e9;
@@ -132,7 +135,7 @@ TEST(PkcPlanner, KeepsManipulabilityAboveHalfOfTheStartOnTheDeterministicExecuti
 // it takes over from the control in force there: its node 0 is the previous plan at (k+1) T.
 TEST(PkcPlanner, PlanOfFrameKIsActiveExactlyFromFrameKPlusOneAndContinuesTheAppliedControl)
 {
-  auto rig = std::make_unique<PkcRig>();
+  auto rig = std::make_unique<PkcRig<>>();
   ASSERT_TRUE(rig->started);
   std::uint32_t seen = 0;
   panda::PkcPlan previous{};
@@ -167,7 +170,7 @@ TEST(PkcPlanner, PlansAreStampedOnTheExecutiveClockWhenTheTrajectoryStartsLater)
 {
   PkcRigOptions late;
   late.t0_ns = 37 * kMs;
-  auto rig = std::make_unique<PkcRig>(late);
+  auto rig = std::make_unique<PkcRig<>>(late);
   ASSERT_TRUE(rig->started);
   rig->executive.run_frames(1'000);
   EXPECT_EQ(rig->mpc.plans_published(), 10U);
@@ -203,12 +206,43 @@ TEST(PkcPlanner, SingleSliceAndMultiSliceBudgetsPublishTheSamePlans)
 
 TEST(PkcPlanner, WholeRunAllocatesNothingAfterInit)
 {
-  auto rig = std::make_unique<PkcRig>();
+  auto rig = std::make_unique<PkcRig<>>();
   ASSERT_TRUE(rig->started);
   const test::NoHeapScope scope;
   rig->executive.run_frames(6'000);
   EXPECT_EQ(scope.allocations(), 0U);
   EXPECT_EQ(rig->mpc.plans_published(), 60U);
+}
+
+// The PKC in nullspace coordinates (one variable per node) as the firmware's planner: the same
+// executed motion as in joint space (B3: 55.9 % of m0), every plan on time, bit-identical
+// reruns and no heap after init.
+TEST(PkcPlanner, InNullspaceCoordinatesRunsTheSameMotionOnTheDeterministicExecutive)
+{
+  using NullspaceRig = PkcRig<panda::PkcNullspacePlanner, panda::PkcNullspaceMpc>;
+  auto rig = std::make_unique<NullspaceRig>();
+  ASSERT_TRUE(rig->started);
+  double m0 = 0.0;
+  double m_min = 1e9;
+  {
+    const test::NoHeapScope scope;
+    for (int f = 0; f < 6'000; ++f) {
+      rig->executive.run_frames(1);
+      m0 = f == 0 ? rig->servo.manipulability() : m0;
+      m_min = std::min(m_min, rig->servo.manipulability());
+    }
+    EXPECT_EQ(scope.allocations(), 0U);
+  }
+  EXPECT_NEAR(m_min / m0, 0.559, 0.005);
+  EXPECT_EQ(rig->servo.stop_reason(), StopReason::none);
+  EXPECT_EQ(rig->mpc.plans_published(), 60U);
+  EXPECT_EQ(rig->mpc.log().total(EventKind::mpc_failed), 0U);
+  EXPECT_EQ(rig->mpc.deadline_misses(), 0U);
+  EXPECT_EQ(rig->mpc.previous_plan_fallbacks(), 0U);
+  EXPECT_EQ(rig->servo.asc_fallbacks(), 0U);
+  const PkcRun a = run<NullspaceRig>({}, 1'500);
+  const PkcRun b = run<NullspaceRig>({}, 1'500);
+  EXPECT_TRUE(test::runs_bit_identical(a, b));
 }
 
 }  // namespace

@@ -111,6 +111,21 @@ TEST_F(ReplayTest, ARecordedPkcRunReplaysWithoutADifference)
   EXPECT_EQ(replay.session.m_min, recorded.m_min);
 }
 
+// The PKC in nullspace coordinates, recorded and replayed like the joint-space one.
+TEST_F(ReplayTest, ARecordedPkcNullspaceRunReplaysWithoutADifference)
+{
+  SessionResult recorded;
+  const std::vector<fs::path> files = record(Method::pkc_nullspace, &recorded);
+  ASSERT_EQ(files.size(), 2U);
+  const std::vector<hal::CandumpRecord> log = read(files);
+  const ReplayResult replay = replay_session(Method::pkc_nullspace, log);
+  EXPECT_FALSE(replay.first_difference.has_value());
+  EXPECT_EQ(replay.frames_sent, count_sent(log));
+  EXPECT_EQ(replay.session.plans, recorded.plans);
+  EXPECT_EQ(replay.session.m_min, recorded.m_min);
+  EXPECT_GT(recorded.plans, 0U);
+}
+
 // candump -l on the bus writes no direction: the master's frames are told by their CANopen ids.
 TEST_F(ReplayTest, APlainCandumpLogWithoutDirectionsReplaysWithoutADifference)
 {
