@@ -11,6 +11,7 @@ struct SqpReport {
   int elastic_iterations = 0;       // SQP iterations whose QP had to be relaxed
   int second_order_corrections = 0; // corrections accepted by the line search
   int warm_qp_starts = 0;           // QPs started from the previous active set and accepted
+  int skipped_model_updates = 0;    // BFGS pairs refused: B s from the QP disagreed with the model
   double stationarity = 0.0;        // residuals of the last KKT check, as in SqpSettings
   double feasibility = 0.0;
   double complementarity = 0.0;

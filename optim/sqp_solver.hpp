@@ -769,7 +769,10 @@ private:
       return;
     }
     // Not applied: Z stays the model of the last step.
-    (void)inverse_factor_update(Z_, s_, y_, Bs_, max_step_mismatch, inverse_factor_workspace_);
+    const InverseFactorUpdate u = inverse_factor_update(Z_, s_, y_, Bs_, max_step_mismatch, inverse_factor_workspace_);
+    if (!u.applied && !(u.mismatch <= max_step_mismatch)) {
+      ++report_.skipped_model_updates;
+    }
   }
 
   SqpSettings settings_;

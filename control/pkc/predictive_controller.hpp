@@ -77,7 +77,6 @@ public:
     hz.u_previous = u_applied;
     hz.sample(trajectory);
     solve_started_ = false;
-    last_solve_status_ = optim::SolveStatus::running;
     if constexpr (in_nullspace_basis) {
       if (!set_nullspace_basis(q0)) {
         status_ = PlannerStatus::failed;
@@ -110,7 +109,6 @@ public:
     if (s == optim::SolveStatus::running) {
       return status_;
     }
-    last_solve_status_ = s;
     const typename Nlp::X* x = nullptr;
     if (s == optim::SolveStatus::converged) {
       x = &solver_.x();
@@ -146,9 +144,12 @@ public:
 
   [[nodiscard]] const Plan& plan() const { return plan_; }
   [[nodiscard]] PlannerStatus status() const { return status_; }
-  // The status and counters of this horizon's solve: running and zeros while none has finished or
-  // when the horizon failed before its solve started (no nullspace basis at q0).
-  [[nodiscard]] optim::SolveStatus solver_status() const { return last_solve_status_; }
+  // The status and counters of this horizon's solve; running and zeros when the horizon failed
+  // before its solve started (no nullspace basis at q0).
+  [[nodiscard]] optim::SolveStatus solver_status() const
+  {
+    return solve_started_ ? solver_.status() : optim::SolveStatus::running;
+  }
   [[nodiscard]] const optim::SqpReport& report() const { return solve_started_ ? solver_.report() : no_solve_; }
   [[nodiscard]] const Problem& problem() const { return problem_; }
   [[nodiscard]] InitialGuess guess_used() const { return guess_used_; }
@@ -313,7 +314,6 @@ private:
   Plan plan_{};
   bool has_previous_ = false;
   PlannerStatus status_ = PlannerStatus::idle;
-  optim::SolveStatus last_solve_status_ = optim::SolveStatus::running;
   bool solve_started_ = false;
   static constexpr optim::SqpReport no_solve_{};
   InitialGuess guess_used_ = InitialGuess::asc;

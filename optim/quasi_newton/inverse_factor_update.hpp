@@ -36,8 +36,9 @@ struct InverseFactorWorkspace {
 
 // Applies the update of the header comment for the step s, the (possibly damped) gradient change
 // r with s^T r > 0, and Bs = B s of the matrix B = (Z Z^T)^{-1} before the update, unless the
-// mismatch exceeds max_mismatch. Q is one Householder reflection, so Z is read twice and written
-// once: about 4 n^2 multiply-adds; the mismatch costs O(n), as Z Z^T Bs = Z w = Z v + sigma z_1.
+// mismatch exceeds max_mismatch. Q is one Householder reflection: two passes read Z (Z^T Bs and
+// Z^T r, then Z v) and one updates it, about 5 n^2 multiply-adds; the mismatch costs O(n), as
+// Z Z^T Bs = Z w = Z v + sigma z_1.
 template <int n>
 InverseFactorUpdate inverse_factor_update(Matrix<n, n>& Z, const Vector<n>& s, const Vector<n>& r,
                                           const Vector<n>& Bs, double max_mismatch, InverseFactorWorkspace<n>& ws)

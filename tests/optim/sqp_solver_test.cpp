@@ -471,4 +471,17 @@ TEST(SqpSolver, LearnsTheCurvatureOfAnIllConditionedProblemFromTheQpMultipliers)
   }
 }
 
+// HS023 ends at a vertex of two active rows, where the last steps are as small as the QP's
+// tolerance: their B s from the multipliers is rounding, those pairs are skipped and counted, and
+// the solve still converges to the published optimum.
+TEST(SqpSolver, CountsTheBfgsPairsItSkipsAtTheQpsToleranceAndConverges)
+{
+  test::hs::Hs023 problem;
+  SqpSolver<test::hs::Hs023> solver{SqpSettings{}};
+  ASSERT_EQ(solver.solve(problem, test::hs::Hs023::start()), SolveStatus::converged);
+  EXPECT_NEAR(solver.objective(), test::hs::Hs023::optimum, 1e-6);
+  EXPECT_GE(solver.report().skipped_model_updates, 1);
+  EXPECT_LT(solver.report().skipped_model_updates, solver.report().iterations);
+}
+
 }  // namespace

@@ -120,6 +120,18 @@ TEST(PredictiveController, AHorizonWithoutANullspaceBasisReportsNoSolve)
   EXPECT_EQ(controller->solver_status(), optim::SolveStatus::running);
 }
 
+// A horizon whose solve fails at its start (the rollout from a non-finite state) reports that
+// solve's status, not running.
+TEST(PredictiveController, AHorizonWhoseSolveFailsAtItsStartReportsThatSolve)
+{
+  const StraightLineTrajectory<6> line = b3::trajectory();
+  auto controller = std::make_unique<Controller>(panda, kB3Cost, PkcSettings{}, b3_settings(InitialGuess::asc));
+  const Vec7 nan = Vec7::Constant(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_EQ(controller->solve(line, 0.0, nan, Vec7::Zero(), Vec7::Zero()), PlannerStatus::failed);
+  EXPECT_EQ(controller->solver_status(), optim::SolveStatus::non_finite);
+  EXPECT_EQ(controller->report().function_evaluations, 1);
+}
+
 TEST(PredictiveControllerB3, FirstControlOfEveryHorizonContinuesTheAppliedOne)
 {
   const B3Run run = run_b3(InitialGuess::shifted_previous);
