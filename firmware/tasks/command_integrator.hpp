@@ -94,6 +94,86 @@ inline double largest_acceleration_ending_below(double qd, double lo, double hi,
   return below;
 }
 
+// How far a joint moving at speed v (towards a limit: positive) with acceleration a gets before it
+// stands still, stopping time-optimally at jerk J within the acceleration limit A, in continuous
+// time: the acceleration ramps to -A (or to the switching curve v = a^2 / 2J), holds, and ramps
+// out to rest. Zero when the joint moves away and does not turn back. The discrete stop of
+// stopping_speed() travels no farther: its switching curve lies a h / 2 below the continuous one
+// (checked on random states in the tests), so this is the braking bound's stopping distance.
+inline double jerk_limited_stop_distance(double v, double a, double A, double J)
+{
+  const auto distance = [](double v0, double a0, double jerk, double t) {
+    return v0 * t + 0.5 * a0 * t * t + jerk * t * t * t / 6.0;
+  };
+  // From v >= 0: the forward excursion.
+  const auto forward = [&](double v0, double a0) {
+    if (a0 < 0.0 && v0 < a0 * a0 / (2.0 * J)) {
+      // Below the switching curve: release at once; the speed reaches zero on the way.
+      const double t = (-a0 - std::sqrt(std::max(a0 * a0 - 2.0 * J * v0, 0.0))) / J;
+      return distance(v0, a0, J, t);
+    }
+    const double t1 = (a0 + A) / J;
+    const double v1 = v0 + (a0 * a0 - A * A) / (2.0 * J);
+    const double v_ramp = A * A / (2.0 * J);
+    if (v1 >= v_ramp) {  // trapezoid: ramp to -A, hold until the ramp out ends at rest, ramp out
+      return distance(v0, a0, -J, t1) + (v1 * v1 - v_ramp * v_ramp) / (2.0 * A) + A * A * A / (6.0 * J * J);
+    }
+    const double peak = std::sqrt(J * v0 + 0.5 * a0 * a0);  // triangle: the deceleration peaks below A
+    const double t_down = (a0 + peak) / J;
+    const double t_up = peak / J;
+    return distance(v0, a0, -J, t_down) + distance(peak * peak / (2.0 * J), -peak, J, t_up);
+  };
+  if (v >= 0.0) {
+    return forward(v, a);
+  }
+  if (a <= 0.0 || -v >= a * a / (2.0 * J)) {
+    return 0.0;  // stops before the acceleration towards the limit turns it
+  }
+  // Moving away but accelerating back faster than a stop can absorb: it turns, then stops.
+  const double t_turn = (a - std::sqrt(a * a + 2.0 * J * v)) / J;
+  const double t_ramp = a / J;
+  return distance(v, a, -J, t_ramp) - distance(v, a, -J, t_turn) + forward(v + a * a / (2.0 * J), 0.0);
+}
+
+// Whether the step to speed qd (acceleration (qd - v) / h) leaves the joint able to stop within
+// `room` at the jerk limit: h qd + stop distance <= room - margin.
+inline bool stops_within(double qd, double v, double room, double margin, double A, double J, double h)
+{
+  return h * qd + jerk_limited_stop_distance(qd, (qd - v) / h, A, J) <= room - margin;
+}
+
+// The largest speed in [lo, hi] after which the joint can still stop within `room` at the jerk
+// limit, or lo if none can (the distance grows with qd: both the speed and the acceleration do).
+inline double jerk_braking_speed(double v, double lo, double hi, double room, double margin, double A, double J,
+                                 double h)
+{
+  if (stops_within(hi, v, room, margin, A, J, h)) {
+    return hi;
+  }
+  if (!stops_within(lo, v, room, margin, A, J, h)) {
+    return lo;
+  }
+  double below = lo;
+  double above = hi;
+  for (int k = 0; k < 64; ++k) {
+    const double mid = 0.5 * (below + above);
+    if (mid <= below || mid >= above) {
+      break;
+    }
+    if (stops_within(mid, v, room, margin, A, J, h)) {
+      below = mid;
+    } else {
+      above = mid;
+    }
+  }
+  return below;
+}
+
+// The tracking bound keeps this much more room than the continuous stop needs: the discrete
+// stop's switching curve lies about A h / 2 below the continuous one, which shifts the stop by up
+// to that speed over the 2 A / J of its ramps. It covers the two models parting along a stop.
+inline double jerk_braking_margin(double A, double J, double h) { return A * A * h / J; }
+
 // The new speed, at most as far from qd as `wanted`, from which the joint can still level off at
 // |qd| <= qd_max within the jerk limit: approaching qd_max at full acceleration, the acceleration
 // must start to ramp out before the speed gets there (libfranka's limitRate caps it by the same
@@ -116,10 +196,12 @@ inline double level_off_speed(double qd, double wanted, AccelerationWindow windo
 // Per joint, in the order of libfranka's limitRate: the jerk limit on the change of qdd and the
 // acceleration limit on the change of qd (both as a window on the new qd, so that a step no limit
 // touches keeps its qd bit for bit), the speed from which qd_max can be approached within the
-// jerk limit, then the velocity limit tightened so that the joint can still brake to a standstill
-// at its position limit, then the position limit itself (a guard against rounding). Position
-// comes first: where the braking bound cuts the speed, the step may exceed the jerk limit, never
-// the acceleration limit. Returns the number of joints whose value was changed.
+// jerk limit, then the speed from which a jerk-limited stop still ends before the position limit
+// (within the jerk window), then the velocity limit tightened so that the joint can brake at its
+// acceleration limit to a standstill at its position limit, then the position limit itself (a
+// guard against rounding). Position comes first: where the last two cut the speed, the step may
+// exceed the jerk limit, never the acceleration limit. Returns the number of joints whose value
+// was changed.
 template <int N, int M, int C>
 int apply_joint_limits(const RobotModel<N, M, C>& model, const JointCommand<N>& from, double h, JointCommand<N>& to)
 {
@@ -137,6 +219,17 @@ int apply_joint_limits(const RobotModel<N, M, C>& model, const JointCommand<N>& 
     double qd = std::clamp(to.qd(i), from.qd(i) + h * window.lo, from.qd(i) + h * window.hi);
     if (!std::isinf(dqdd)) {
       qd = level_off_speed(from.qd(i), qd, window, model.qd_max[j], dqdd, h);
+      const double J = model.qddd_max[j];
+      const double margin = jerk_braking_margin(a, J, h);
+      const double v = from.qd(i);
+      const double lo = v + h * window.lo;
+      const double hi = v + h * window.hi;
+      if (qd > lo && !stops_within(qd, v, room_up, margin, a, J, h)) {
+        qd = jerk_braking_speed(v, lo, qd, room_up, margin, a, J, h);
+      }
+      if (qd < hi && !stops_within(-qd, -v, room_down, margin, a, J, h)) {  // the mirror image
+        qd = -jerk_braking_speed(-v, -hi, -qd, room_down, margin, a, J, h);
+      }
     }
     qd = std::clamp(qd, v_lo, v_hi);
     double q_next = q + h * qd;
@@ -190,10 +283,11 @@ inline double stopping_speed(double qd, double qdd, double a, double dqdd, doubl
 }
 
 // The controlled stop: every joint to standstill within its acceleration and jerk limits, then
-// hold. Position first: where the joint could not brake in time for its position limit at the
-// jerk-limited rate (a stop begun near the limit, close to the speed the tracking bound allows or
-// accelerating towards the limit), it brakes harder, within its acceleration limit. Without a
-// jerk limit each joint decelerates at its acceleration limit from the first step.
+// hold. Position first: where the jerk-limited stop would not end before the position limit (a
+// stop begun from a state tracking did not produce, nearer the limit than its bound allows), the
+// joint brakes harder, within its acceleration limit. A stop begun from any state tracking left
+// keeps the jerk limit all the way (its bound keeps the room the stop needs). Without a jerk
+// limit each joint decelerates at its acceleration limit from the first step.
 template <int N, int M, int C>
 JointCommand<N> braking_command(const RobotModel<N, M, C>& model, const JointCommand<N>& cmd, double h)
 {
@@ -206,11 +300,14 @@ JointCommand<N> braking_command(const RobotModel<N, M, C>& model, const JointCom
     if (std::isinf(model.qddd_max[j])) {
       qd = v - std::clamp(v, -a * h, a * h);
     } else {
-      qd = stopping_speed(v, cmd.qdd(i), a, model.qddd_max[j] * h, h);
+      const double J = model.qddd_max[j];
+      qd = stopping_speed(v, cmd.qdd(i), a, J * h, h);
       const double room_up = std::max(0.0, model.q_max[j] - cmd.q(i));
       const double room_down = std::max(0.0, cmd.q(i) - model.q_min[j]);
-      qd = std::clamp(qd, -braking_speed_limit(a, h, room_down), braking_speed_limit(a, h, room_up));
-      qd = std::clamp(qd, v - a * h, v + a * h);
+      if (!stops_within(qd, v, room_up, 0.0, a, J, h) || !stops_within(-qd, -v, room_down, 0.0, a, J, h)) {
+        qd = std::clamp(qd, -braking_speed_limit(a, h, room_down), braking_speed_limit(a, h, room_up));
+        qd = std::clamp(qd, v - a * h, v + a * h);
+      }
     }
     next.qd(i) = qd;
     next.qdd(i) = (qd - v) / h;

@@ -116,9 +116,10 @@ TEST(ControlledStop, EndsAtRestWithinTheAccelerationAndJerkLimitsFromAnyMovingSt
   }
 }
 
-// Begun at the speed the tracking bound allows just before a position limit, having just
-// accelerated up to it, a jerk-limited stop would still speed up and overrun the limit: the stop
-// brakes harder than the jerk limit, within the acceleration limit, and the joint stays inside.
+// Begun at the speed the acceleration-only braking bound allows just before a position limit,
+// having just accelerated up to it (a state tracking no longer leaves: its bound keeps the room a
+// jerk-limited stop needs), a jerk-limited stop would still speed up and overrun the limit: the
+// stop brakes harder than the jerk limit, within the acceleration limit, and the joint stays inside.
 TEST(ControlledStop, BeforeAPositionLimitBrakesHarderThanTheJerkLimitAndStaysInside)
 {
   JointCommand<7> cmd = panda_at_rest();
@@ -137,6 +138,84 @@ TEST(ControlledStop, BeforeAPositionLimitBrakesHarderThanTheJerkLimitAndStaysIns
   }
   EXPECT_EQ(cmd.qd(0), 0.0);
   EXPECT_GT(largest_jerk_step, panda.qddd_max[0] * h * 1.5);
+}
+
+// The braking bound's stopping distance (continuous time) bounds how far the discrete
+// jerk-limited stop travels, from any speed and acceleration of every Panda joint.
+TEST(ControlledStop, TravelsNoFartherThanTheContinuousJerkLimitedStopDistance)
+{
+  SplitMix64 rng(7);
+  for (int trial = 0; trial < 300; ++trial) {
+    JointCommand<7> cmd = panda_at_rest();
+    for (int i = 0; i < 7; ++i) {
+      const auto j = static_cast<std::size_t>(i);
+      const double scale = trial % 3 == 0 ? 1e-2 : 1.0;  // a third near standstill, where the ramps dominate
+      cmd.qd(i) = scale * rng.uniform(-panda.qd_max[j], panda.qd_max[j]);
+      cmd.qdd(i) = rng.uniform(-panda.qdd_max[j], panda.qdd_max[j]);
+    }
+    const JointCommand<7> start = cmd;
+    Eigen::Matrix<double, 7, 1> q_max = cmd.q;
+    Eigen::Matrix<double, 7, 1> q_min = cmd.q;
+    for (int k = 0; k < 400 && !at_rest(panda, cmd); ++k) {
+      cmd = braking_command(panda, cmd, h);
+      q_max = q_max.cwiseMax(cmd.q);
+      q_min = q_min.cwiseMin(cmd.q);
+    }
+    ASSERT_TRUE(at_rest(panda, cmd)) << "trial " << trial;
+    for (int i = 0; i < 7; ++i) {
+      const auto j = static_cast<std::size_t>(i);
+      const double A = panda.qdd_max[j];
+      const double J = panda.qddd_max[j];
+      const double up = jerk_limited_stop_distance(start.qd(i), start.qdd(i), A, J);
+      const double down = jerk_limited_stop_distance(-start.qd(i), -start.qdd(i), A, J);
+      EXPECT_LE(q_max(i) - start.q(i), up + 1e-12) << "trial " << trial << " joint " << i;
+      EXPECT_LE(start.q(i) - q_min(i), down + 1e-12) << "trial " << trial << " joint " << i;
+    }
+  }
+}
+
+// Tracking a speed that drives every joint into its position limit, then stopping at any
+// moment: the tracking bound keeps the room a jerk-limited stop needs, so neither the approach
+// nor the stop exceeds the jerk or the acceleration limit, and no joint passes its limit.
+TEST(ControlledStop, BegunWhileTrackingTowardsAPositionLimitKeepsTheJerkLimitAndStopsInside)
+{
+  SplitMix64 rng(11);
+  for (int trial = 0; trial < 100; ++trial) {
+    const double towards = trial % 2 == 0 ? 1.0 : -1.0;  // the upper limits, then the lower ones
+    JointCommand<7> cmd = panda_at_rest();
+    for (int i = 0; i < 7; ++i) {
+      const auto j = static_cast<std::size_t>(i);
+      const double room = rng.uniform(0.3, 1.0);
+      cmd.q(i) = towards > 0.0 ? panda.q_max[j] - room : panda.q_min[j] + room;
+      cmd.qd(i) = rng.uniform(-0.3, 0.3) * panda.qd_max[j];
+    }
+    const int tracking_steps = static_cast<int>(rng.uniform(0.0, 1500.0));  // the limit is reached within ~0.7 s
+    const auto check = [&](const JointCommand<7>& from, const JointCommand<7>& to, const char* phase, int k) {
+      for (int i = 0; i < 7; ++i) {
+        const auto j = static_cast<std::size_t>(i);
+        ASSERT_LE(std::abs(to.qdd(i)), panda.qdd_max[j] * (1.0 + 1e-12)) << phase << " trial " << trial << " step " << k;
+        ASSERT_LE(std::abs(to.qdd(i) - from.qdd(i)), panda.qddd_max[j] * h * (1.0 + 1e-9))
+            << phase << " trial " << trial << " joint " << i << " step " << k;
+        ASSERT_LE(to.q(i), panda.q_max[j]);
+        ASSERT_GE(to.q(i), panda.q_min[j]);
+      }
+    };
+    for (int k = 0; k < tracking_steps; ++k) {
+      JointCommand<7> next;
+      for (int i = 0; i < 7; ++i) {
+        next.qd(i) = towards * panda.qd_max[static_cast<std::size_t>(i)];
+      }
+      apply_joint_limits(panda, cmd, h, next);
+      check(cmd, next, "tracking", k);
+      cmd = next;
+    }
+    for (int k = 0; k < 600 && !at_rest(panda, cmd); ++k) {
+      const JointCommand<7> next = braking_command(panda, cmd, h);
+      check(cmd, next, "stop", k);
+      cmd = next;
+    }
+    ASSERT_TRUE(at_rest(panda, cmd)) << "trial " << trial;
+  }
 }
 
 // Without a jerk limit the stop is over in the step that reaches zero speed, as it always was;
