@@ -129,33 +129,37 @@ inline double jerk_limited_stop_distance(double v, double a, double A, double J)
   if (a <= 0.0 || -v >= a * a / (2.0 * J)) {
     return 0.0;  // stops before the acceleration towards the limit turns it
   }
-  // Moving away but accelerating back faster than a stop can absorb: it turns, then stops.
+  // Moving away but accelerating back faster than a stop can absorb: it turns, then stops. Counted
+  // from the turn, not from here, so the way back to here (a few micro-radians) is counted twice.
   const double t_turn = (a - std::sqrt(a * a + 2.0 * J * v)) / J;
   const double t_ramp = a / J;
   return distance(v, a, -J, t_ramp) - distance(v, a, -J, t_turn) + forward(v + a * a / (2.0 * J), 0.0);
 }
 
 // Whether the step to speed qd (acceleration (qd - v) / h) leaves the joint able to stop within
-// `room` at the jerk limit: h qd + stop distance <= room - margin.
+// `room` at the jerk limit: h qd + stop distance <= room - margin. A joint at rest may stay at
+// rest wherever it is (closer to the limit than the margin, too).
 inline bool stops_within(double qd, double v, double room, double margin, double A, double J, double h)
 {
-  return h * qd + jerk_limited_stop_distance(qd, (qd - v) / h, A, J) <= room - margin;
+  return h * qd + jerk_limited_stop_distance(qd, (qd - v) / h, A, J) <= std::max(room - margin, 0.0);
 }
 
+// Speeds closer than this are one for the braking bound's bisection: far below any speed the
+// drives resolve, reached in about 40 halvings of the jerk window.
+inline constexpr double kBrakingSpeedResolution = 1e-12;
+
 // The largest speed in [lo, hi] after which the joint can still stop within `room` at the jerk
-// limit, or lo if none can (the distance grows with qd: both the speed and the acceleration do).
+// limit, given that hi cannot; lo if no speed can (the distance grows with qd: both the speed and
+// the acceleration do, so the speeds that can form an interval from lo).
 inline double jerk_braking_speed(double v, double lo, double hi, double room, double margin, double A, double J,
                                  double h)
 {
-  if (stops_within(hi, v, room, margin, A, J, h)) {
-    return hi;
-  }
   if (!stops_within(lo, v, room, margin, A, J, h)) {
     return lo;
   }
   double below = lo;
   double above = hi;
-  for (int k = 0; k < 64; ++k) {
+  while (above - below > kBrakingSpeedResolution) {
     const double mid = 0.5 * (below + above);
     if (mid <= below || mid >= above) {
       break;
@@ -171,8 +175,17 @@ inline double jerk_braking_speed(double v, double lo, double hi, double room, do
 
 // The tracking bound keeps this much more room than the continuous stop needs: the discrete
 // stop's switching curve lies about A h / 2 below the continuous one, which shifts the stop by up
-// to that speed over the 2 A / J of its ramps. It covers the two models parting along a stop.
+// to that speed over the 2 A / J of its ramps. Moving towards the limit the discrete stop never
+// needs it; it covers a joint moving away while accelerating back, where the two models part by
+// up to a quarter of it in one step.
 inline double jerk_braking_margin(double A, double J, double h) { return A * A * h / J; }
+
+// Room beyond which no speed within qd_max and no acceleration within A needs the jerk-aware
+// braking bound (the distance grows with both).
+inline double jerk_braking_reach(double qd_max, double A, double J, double h)
+{
+  return h * qd_max + jerk_limited_stop_distance(qd_max, A, A, J) + jerk_braking_margin(A, J, h);
+}
 
 // The new speed, at most as far from qd as `wanted`, from which the joint can still level off at
 // |qd| <= qd_max within the jerk limit: approaching qd_max at full acceleration, the acceleration
@@ -220,15 +233,17 @@ int apply_joint_limits(const RobotModel<N, M, C>& model, const JointCommand<N>& 
     if (!std::isinf(dqdd)) {
       qd = level_off_speed(from.qd(i), qd, window, model.qd_max[j], dqdd, h);
       const double J = model.qddd_max[j];
-      const double margin = jerk_braking_margin(a, J, h);
-      const double v = from.qd(i);
-      const double lo = v + h * window.lo;
-      const double hi = v + h * window.hi;
-      if (qd > lo && !stops_within(qd, v, room_up, margin, a, J, h)) {
-        qd = jerk_braking_speed(v, lo, qd, room_up, margin, a, J, h);
-      }
-      if (qd < hi && !stops_within(-qd, -v, room_down, margin, a, J, h)) {  // the mirror image
-        qd = -jerk_braking_speed(-v, -hi, -qd, room_down, margin, a, J, h);
+      if (std::min(room_up, room_down) < jerk_braking_reach(model.qd_max[j], a, J, h)) {
+        const double margin = jerk_braking_margin(a, J, h);
+        const double v = from.qd(i);
+        const double lo = v + h * window.lo;
+        const double hi = v + h * window.hi;
+        if (qd > lo && !stops_within(qd, v, room_up, margin, a, J, h)) {
+          qd = jerk_braking_speed(v, lo, qd, room_up, margin, a, J, h);
+        }
+        if (qd < hi && !stops_within(-qd, -v, room_down, margin, a, J, h)) {  // the mirror image
+          qd = -jerk_braking_speed(-v, -hi, -qd, room_down, margin, a, J, h);
+        }
       }
     }
     qd = std::clamp(qd, v_lo, v_hi);

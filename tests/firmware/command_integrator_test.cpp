@@ -140,6 +140,46 @@ TEST(ControlledStop, BeforeAPositionLimitBrakesHarderThanTheJerkLimitAndStaysIns
   EXPECT_GT(largest_jerk_step, panda.qddd_max[0] * h * 1.5);
 }
 
+// The time-optimal stop at jerk J = 7500 within A = 15 (the Panda's joint 1), case by case:
+// a trapezoid (v^2 / 2A + v A / 2J from a = 0), a triangle (the deceleration peaks at
+// sqrt(J v) < A), a state below the switching curve (releases at once) and one moving away that
+// turns back; written out by hand from the phases' polynomials.
+TEST(ControlledStop, JerkLimitedStopDistanceFollowsTheTimeOptimalStopCaseByCase)
+{
+  constexpr double A = 15.0;
+  constexpr double J = 7500.0;
+  EXPECT_NEAR(jerk_limited_stop_distance(1.0, 0.0, A, J), 1.0 / 30.0 + 1.0 * A / (2.0 * J), 1e-15);
+  // The symmetric triangle from a = 0 takes 2 sqrt(v / J) at a mean speed of v / 2.
+  EXPECT_NEAR(jerk_limited_stop_distance(0.01, 0.0, A, J), 0.01 * std::sqrt(0.01 / J), 1e-15);
+  EXPECT_NEAR(jerk_limited_stop_distance(0.001, -10.0, A, J), 5.1326097006787686e-08, 1e-20);
+  EXPECT_NEAR(jerk_limited_stop_distance(-0.001, 10.0, A, J), 9.569538284641384e-06, 1e-18);
+  EXPECT_NEAR(jerk_limited_stop_distance(0.5, A, A, J), 0.010375833333333332, 1e-15);
+  EXPECT_EQ(jerk_limited_stop_distance(-0.5, -A, A, J), 0.0);  // moving away, not turning
+  EXPECT_EQ(jerk_limited_stop_distance(0.0, 0.0, A, J), 0.0);
+}
+
+// The bisection of the braking bound: the speed it returns lets the joint stop in time, and one
+// a micro-radian per second faster would not.
+TEST(JointLimits, TheJerkBrakingSpeedIsTheFastestThatStillStopsInTime)
+{
+  constexpr double A = 15.0;
+  constexpr double J = 7500.0;
+  const double margin = jerk_braking_margin(A, J, h);
+  const double v = 1.5;
+  const double lo = v - h * A;
+  const double hi = v + h * A;
+  // The room each end of the acceleration window needs; rooms between them cut the window.
+  const auto needs = [&](double qd) { return h * qd + jerk_limited_stop_distance(qd, (qd - v) / h, A, J) + margin; };
+  for (const double f : {0.1, 0.5, 0.9}) {
+    const double room = needs(lo) + f * (needs(hi) - needs(lo));
+    ASSERT_FALSE(stops_within(hi, v, room, margin, A, J, h)) << room;
+    const double qd = jerk_braking_speed(v, lo, hi, room, margin, A, J, h);
+    ASSERT_GT(qd, lo) << room;
+    EXPECT_TRUE(stops_within(qd, v, room, margin, A, J, h)) << room;
+    EXPECT_FALSE(stops_within(qd + 1e-6, v, room, margin, A, J, h)) << room;
+  }
+}
+
 // The braking bound's stopping distance (continuous time) bounds how far the discrete
 // jerk-limited stop travels, from any speed and acceleration of every Panda joint.
 TEST(ControlledStop, TravelsNoFartherThanTheContinuousJerkLimitedStopDistance)
@@ -196,6 +236,8 @@ TEST(ControlledStop, BegunWhileTrackingTowardsAPositionLimitKeepsTheJerkLimitAnd
         ASSERT_LE(std::abs(to.qdd(i)), panda.qdd_max[j] * (1.0 + 1e-12)) << phase << " trial " << trial << " step " << k;
         ASSERT_LE(std::abs(to.qdd(i) - from.qdd(i)), panda.qddd_max[j] * h * (1.0 + 1e-9))
             << phase << " trial " << trial << " joint " << i << " step " << k;
+        ASSERT_EQ(to.q(i), from.q(i) + h * to.qd(i)) << "the last-resort position clamp acted, " << phase
+                                                     << " trial " << trial << " joint " << i << " step " << k;
         ASSERT_LE(to.q(i), panda.q_max[j]);
         ASSERT_GE(to.q(i), panda.q_min[j]);
       }
@@ -215,6 +257,28 @@ TEST(ControlledStop, BegunWhileTrackingTowardsAPositionLimitKeepsTheJerkLimitAnd
       cmd = next;
     }
     ASSERT_TRUE(at_rest(panda, cmd)) << "trial " << trial;
+  }
+}
+
+// Driven into its limit long enough, a joint comes to rest there, as close as the bound's margin
+// allows, and stays: the bound costs no range beyond the margin.
+TEST(JointLimits, TrackingIntoAPositionLimitComesToRestAtTheMarginBeforeIt)
+{
+  JointCommand<7> cmd = panda_at_rest();
+  for (int k = 0; k < 3000; ++k) {
+    JointCommand<7> next;
+    for (int i = 0; i < 7; ++i) {
+      next.qd(i) = panda.qd_max[static_cast<std::size_t>(i)];
+    }
+    apply_joint_limits(panda, cmd, h, next);
+    cmd = next;
+  }
+  for (int i = 0; i < 7; ++i) {
+    const auto j = static_cast<std::size_t>(i);
+    const double margin = jerk_braking_margin(panda.qdd_max[j], panda.qddd_max[j], h);
+    EXPECT_LT(std::abs(cmd.qd(i)), 1e-9) << "joint " << i;
+    EXPECT_LE(panda.q_max[j] - cmd.q(i), margin + 1e-6) << "joint " << i;
+    EXPECT_GE(panda.q_max[j] - cmd.q(i), 0.0) << "joint " << i;
   }
 }
 
