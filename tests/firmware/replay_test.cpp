@@ -94,36 +94,26 @@ std::size_t count_sent(const std::vector<hal::CandumpRecord>& log)
   return n;
 }
 
-TEST_F(ReplayTest, ARecordedPkcRunReplaysWithoutADifference)
+// Record a run, replay its logs: every frame the master sends is the recorded one, and the same
+// session ran (bring-up on the shifted clock, then the same ticks and the same figures).
+TEST_F(ReplayTest, RecordedPkcRunsReplayWithoutADifference)
 {
-  SessionResult recorded;
-  const std::vector<fs::path> files = record(Method::pkc, &recorded);
-  ASSERT_EQ(files.size(), 2U);
-  const std::vector<hal::CandumpRecord> log = read(files);
-  const ReplayResult replay = replay_session(Method::pkc, log);
-  EXPECT_FALSE(replay.first_difference.has_value());
-  EXPECT_EQ(replay.frames_sent, count_sent(log));  // every recorded send made and compared
-  EXPECT_EQ(replay.frames_received + replay.frames_sent, log.size());  // and every recorded frame fed back
-  // The same session ran: bring-up on the shifted clock, then the same ticks and the same figures.
-  EXPECT_EQ(replay.session.frames, recorded.frames);
-  EXPECT_EQ(replay.log_origin_ns + replay.session.ready_ns, recorded.ready_ns);
-  EXPECT_EQ(replay.session.plans, recorded.plans);
-  EXPECT_EQ(replay.session.m_min, recorded.m_min);
-}
-
-// The PKC in nullspace coordinates, recorded and replayed like the joint-space one.
-TEST_F(ReplayTest, ARecordedPkcNullspaceRunReplaysWithoutADifference)
-{
-  SessionResult recorded;
-  const std::vector<fs::path> files = record(Method::pkc_nullspace, &recorded);
-  ASSERT_EQ(files.size(), 2U);
-  const std::vector<hal::CandumpRecord> log = read(files);
-  const ReplayResult replay = replay_session(Method::pkc_nullspace, log);
-  EXPECT_FALSE(replay.first_difference.has_value());
-  EXPECT_EQ(replay.frames_sent, count_sent(log));
-  EXPECT_EQ(replay.session.plans, recorded.plans);
-  EXPECT_EQ(replay.session.m_min, recorded.m_min);
-  EXPECT_GT(recorded.plans, 0U);
+  for (const Method method : {Method::pkc, Method::pkc_nullspace}) {
+    SCOPED_TRACE(method_option(method));
+    SessionResult recorded;
+    const std::vector<fs::path> files = record(method, &recorded);
+    ASSERT_EQ(files.size(), 2U);
+    const std::vector<hal::CandumpRecord> log = read(files);
+    const ReplayResult replay = replay_session(method, log);
+    EXPECT_FALSE(replay.first_difference.has_value());
+    EXPECT_EQ(replay.frames_sent, count_sent(log));  // every recorded send made and compared
+    EXPECT_EQ(replay.frames_received + replay.frames_sent, log.size());  // and every recorded frame fed back
+    EXPECT_EQ(replay.session.frames, recorded.frames);
+    EXPECT_EQ(replay.log_origin_ns + replay.session.ready_ns, recorded.ready_ns);
+    EXPECT_GT(recorded.plans, 0U);
+    EXPECT_EQ(replay.session.plans, recorded.plans);
+    EXPECT_EQ(replay.session.m_min, recorded.m_min);
+  }
 }
 
 // candump -l on the bus writes no direction: the master's frames are told by their CANopen ids.
