@@ -247,9 +247,14 @@ int apply_joint_limits(const RobotModel<N, M, C>& model, const JointCommand<N>& 
       }
     }
     qd = std::clamp(qd, v_lo, v_hi);
+    // A joint already beyond a limit (the monitor tolerates a reading slightly outside) is not
+    // pulled back in one step, which would command the whole overshoot as one step's speed: the
+    // bounds above let it move only inwards, within its limits.
+    const double q_lo = std::min(model.q_min[j], q);
+    const double q_hi = std::max(model.q_max[j], q);
     double q_next = q + h * qd;
-    if (q_next > model.q_max[j] || q_next < model.q_min[j]) {
-      q_next = std::clamp(q_next, model.q_min[j], model.q_max[j]);
+    if (q_next > q_hi || q_next < q_lo) {
+      q_next = std::clamp(q_next, q_lo, q_hi);
       qd = (q_next - q) / h;
     }
     limited += qd != to.qd(i) ? 1 : 0;
@@ -326,7 +331,7 @@ JointCommand<N> braking_command(const RobotModel<N, M, C>& model, const JointCom
     }
     next.qd(i) = qd;
     next.qdd(i) = (qd - v) / h;
-    next.q(i) = std::clamp(cmd.q(i) + h * qd, model.q_min[j], model.q_max[j]);
+    next.q(i) = std::clamp(cmd.q(i) + h * qd, std::min(model.q_min[j], cmd.q(i)), std::max(model.q_max[j], cmd.q(i)));
   }
   return next;
 }

@@ -260,6 +260,40 @@ TEST(ControlledStop, BegunWhileTrackingTowardsAPositionLimitKeepsTheJerkLimitAnd
   }
 }
 
+// A joint commanded from a position just beyond its limit (a start from a reading the monitor
+// tolerates) is not pulled back to the limit in one step: it holds, or moves inwards within its
+// acceleration and jerk limits; the controlled stop holds it where it is.
+TEST(JointLimits, AJointBeyondItsLimitIsNotPulledBackInOneStep)
+{
+  for (const double outside : {0.01, -0.01}) {
+    JointCommand<7> cmd = panda_at_rest();
+    cmd.q(0) = outside > 0.0 ? panda.q_max[0] + outside : panda.q_min[0] + outside;
+    JointCommand<7> held;
+    held.qd.setZero();
+    apply_joint_limits(panda, cmd, h, held);
+    EXPECT_EQ(held.q(0), cmd.q(0));
+    EXPECT_EQ(held.qd(0), 0.0);
+    JointCommand<7> further;
+    further.qd.setZero();
+    further.qd(0) = outside > 0.0 ? 1.0 : -1.0;
+    apply_joint_limits(panda, cmd, h, further);
+    EXPECT_EQ(further.qd(0), 0.0) << "it may not move further out";
+    JointCommand<7> inwards = cmd;
+    for (int k = 0; k < 50; ++k) {
+      JointCommand<7> next;
+      next.qd.setZero();
+      next.qd(0) = outside > 0.0 ? -1.0 : 1.0;
+      apply_joint_limits(panda, inwards, h, next);
+      ASSERT_LE(std::abs(next.qdd(0)), panda.qdd_max[0] * (1.0 + 1e-12)) << "step " << k;
+      ASSERT_LE(std::abs(next.qdd(0) - inwards.qdd(0)), panda.qddd_max[0] * h * (1.0 + 1e-9)) << "step " << k;
+      inwards = next;
+    }
+    EXPECT_GT((inwards.q(0) - cmd.q(0)) * (outside > 0.0 ? -1.0 : 1.0), 0.0);
+    const JointCommand<7> stopped = braking_command(panda, cmd, h);
+    EXPECT_EQ(stopped.q(0), cmd.q(0));
+  }
+}
+
 // Driven into its limit long enough, a joint comes to rest there, as close as the bound's margin
 // allows, and stays: the bound costs no range beyond the margin.
 TEST(JointLimits, TrackingIntoAPositionLimitComesToRestAtTheMarginBeforeIt)
