@@ -66,32 +66,41 @@ inline double ramp_out_velocity(double a, double dqdd, double h)
   return a < 0.0 ? -change : change;
 }
 
+// The largest x in [lo, hi] where `holds` is true, for a predicate true from lo up to some x* and
+// false beyond it; lo if it fails there too. Bisection until the bracket is `resolution` wide,
+// cannot be halved in floating point, or has been halved 64 times: a bound on the servo's work
+// per joint wherever the boundary lies (near zero, halving to the last bit would take a thousand).
+template <typename Holds>
+double largest_where(double lo, double hi, double resolution, const Holds& holds)
+{
+  if (holds(hi)) {
+    return hi;
+  }
+  if (!holds(lo)) {
+    return lo;
+  }
+  double below = lo;
+  double above = hi;
+  for (int k = 0; k < 64 && above - below > resolution; ++k) {
+    const double mid = 0.5 * (below + above);
+    if (mid <= below || mid >= above) {
+      break;
+    }
+    if (holds(mid)) {
+      below = mid;
+    } else {
+      above = mid;
+    }
+  }
+  return below;
+}
+
 // The largest acceleration in [lo, hi] for the next step from speed qd after which a ramp out at
 // the jerk limit ends at a speed qd + h a + ramp_out_velocity(a) <= target; lo if none does. That
 // end speed increases with a (slope h (1 + ramp steps)), so bisection finds it.
 inline double largest_acceleration_ending_below(double qd, double lo, double hi, double target, double dqdd, double h)
 {
-  const auto end_speed = [&](double a) { return qd + h * a + ramp_out_velocity(a, dqdd, h); };
-  if (end_speed(hi) <= target) {
-    return hi;
-  }
-  if (end_speed(lo) > target) {
-    return lo;
-  }
-  double below = lo;
-  double above = hi;
-  for (int k = 0; k < 64; ++k) {
-    const double mid = 0.5 * (below + above);
-    if (mid <= below || mid >= above) {
-      break;
-    }
-    if (end_speed(mid) > target) {
-      above = mid;
-    } else {
-      below = mid;
-    }
-  }
-  return below;
+  return largest_where(lo, hi, 0.0, [&](double a) { return qd + h * a + ramp_out_velocity(a, dqdd, h) <= target; });
 }
 
 // How far a joint moving at speed v (towards a limit: positive) with acceleration a gets before it
@@ -149,28 +158,13 @@ inline bool stops_within(double qd, double v, double room, double margin, double
 inline constexpr double kBrakingSpeedResolution = 1e-12;
 
 // The largest speed in [lo, hi] after which the joint can still stop within `room` at the jerk
-// limit, given that hi cannot; lo if no speed can (the distance grows with qd: both the speed and
-// the acceleration do, so the speeds that can form an interval from lo).
+// limit; lo if no speed can (the distance grows with qd: both the speed and the acceleration do,
+// so the speeds that can form an interval from lo).
 inline double jerk_braking_speed(double v, double lo, double hi, double room, double margin, double A, double J,
                                  double h)
 {
-  if (!stops_within(lo, v, room, margin, A, J, h)) {
-    return lo;
-  }
-  double below = lo;
-  double above = hi;
-  while (above - below > kBrakingSpeedResolution) {
-    const double mid = 0.5 * (below + above);
-    if (mid <= below || mid >= above) {
-      break;
-    }
-    if (stops_within(mid, v, room, margin, A, J, h)) {
-      below = mid;
-    } else {
-      above = mid;
-    }
-  }
-  return below;
+  return largest_where(lo, hi, kBrakingSpeedResolution,
+                       [&](double qd) { return stops_within(qd, v, room, margin, A, J, h); });
 }
 
 // The tracking bound keeps this much more room than the continuous stop needs: the discrete
@@ -238,10 +232,10 @@ int apply_joint_limits(const RobotModel<N, M, C>& model, const JointCommand<N>& 
         const double v = from.qd(i);
         const double lo = v + h * window.lo;
         const double hi = v + h * window.hi;
-        if (qd > lo && !stops_within(qd, v, room_up, margin, a, J, h)) {
+        if (qd > lo) {
           qd = jerk_braking_speed(v, lo, qd, room_up, margin, a, J, h);
         }
-        if (qd < hi && !stops_within(-qd, -v, room_down, margin, a, J, h)) {  // the mirror image
+        if (qd < hi) {  // the mirror image
           qd = -jerk_braking_speed(-v, -hi, -qd, room_down, margin, a, J, h);
         }
       }

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 namespace pkc::firmware {
 namespace {
@@ -182,6 +183,37 @@ TEST(JointLimits, TheJerkBrakingSpeedIsTheFastestThatStillStopsInTime)
 
 // The braking bound's stopping distance (continuous time) bounds how far the discrete
 // jerk-limited stop travels, from any speed and acceleration of every Panda joint.
+// The bisection both braking bounds share: the last value where the predicate holds, to the
+// resolution asked, within a fixed number of halvings wherever the boundary lies.
+TEST(JointLimits, TheBisectionFindsTheLastValueWhereAMonotonePredicateHolds)
+{
+  int calls = 0;
+  const auto below = [&calls](double boundary) {
+    return [&calls, boundary](double x) {
+      ++calls;
+      return x <= boundary;
+    };
+  };
+  EXPECT_EQ(largest_where(-1.0, 2.0, 0.0, below(3.0)), 2.0);
+  EXPECT_EQ(largest_where(-1.0, 2.0, 0.0, below(-2.0)), -1.0);
+  EXPECT_EQ(largest_where(-1.0, 2.0, 0.0, below(-1.0)), -1.0);
+
+  const double found = largest_where(-1.0, 2.0, 0.0, below(0.7));
+  EXPECT_LE(found, 0.7);
+  EXPECT_GE(found, std::nextafter(0.7, 0.0) - 4.0 * std::numeric_limits<double>::epsilon());
+
+  const double coarse = largest_where(-1.0, 2.0, 1e-6, below(0.7));
+  EXPECT_LE(coarse, 0.7);
+  EXPECT_GT(coarse, 0.7 - 1e-6);
+
+  // A boundary just above zero: halving down to it would take about a thousand steps.
+  calls = 0;
+  const double tiny = largest_where(-1.0, 1.0, 0.0, below(1e-300));
+  EXPECT_LE(tiny, 1e-300);
+  EXPECT_GE(tiny, 0.0);
+  EXPECT_LE(calls, 2 + 64);
+}
+
 TEST(ControlledStop, TravelsNoFartherThanTheContinuousJerkLimitedStopDistance)
 {
   SplitMix64 rng(7);
