@@ -46,11 +46,6 @@ public:
   static constexpr int N = Model::dof;
   static constexpr int M = Model::task_dim;
   static constexpr bool in_nullspace_basis = Coordinates == ControlCoordinates::nullspace_basis;
-  // With one basis vector, the basis of the next horizon can differ from this one's only in sign,
-  // and flipping every coordinate leaves the kept BFGS model as it is. With more, the columns may
-  // turn or swap between horizons, and the warm model would need aligning first.
-  static_assert(!in_nullspace_basis || Model::dof - Model::task_dim == 1,
-                "nullspace coordinates across warm-started horizons need a one-dimensional nullspace");
   using Vec = Eigen::Matrix<double, N, 1>;
   using X = typename Problem::X;
   using Plan = NullspacePlan<N, K>;
@@ -152,6 +147,12 @@ public:
   }
   [[nodiscard]] const optim::SqpReport& report() const { return solve_started_ ? solver_.report() : no_solve_; }
   [[nodiscard]] const Problem& problem() const { return problem_; }
+  // The basis Z of this horizon's coordinates, u_k = Z r_k.
+  [[nodiscard]] const auto& basis() const
+    requires in_nullspace_basis
+  {
+    return coordinates_.basis();
+  }
   [[nodiscard]] InitialGuess guess_used() const { return guess_used_; }
   [[nodiscard]] const X& initial_guess() const { return x0_; }
   void reset() { has_previous_ = false; }
@@ -182,6 +183,10 @@ private:
     typename Nlp::Basis basis;
     if (!nullspace_basis<N - M>(eval_.pinv.nullspace, basis)) {
       return false;
+    }
+    // The kept BFGS model and the shifted guess are in the previous horizon's coordinates.
+    if (has_previous_) {
+      align_nullspace_basis(coordinates_.basis(), basis);
     }
     coordinates_.set_basis(basis);
     return true;
