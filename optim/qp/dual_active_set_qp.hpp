@@ -192,7 +192,7 @@ private:
       const int j = id < first_upper ? id - first_lower : id - first_upper;
       const double s = id < first_upper ? sign : -sign;
       for (int k = 0; k < nva_; ++k) {
-        dvec_(k) = s * J_(j, k);
+        dvec_(k) = s * factor_column(k)[j];
       }
       return;
     }
@@ -215,7 +215,7 @@ private:
       normal_(n) = sign * elastic_in_(i);
     }
     for (int k = 0; k < nva_; ++k) {
-      dvec_(k) = linalg::dot(J_.data() + k * nv, normal_.data(), nva_);
+      dvec_(k) = linalg::dot(factor_column(k), normal_.data(), nva_);
     }
   }
 
@@ -224,19 +224,18 @@ private:
   QpStatus run(const QpProblem<n, me, mi>& p, bool warm)
   {
     run_iterations_ = 0;
-    // Unconstrained minimum x = -H^{-1} a = -J J^T a, with a = (g, 0).
-    J_.template topLeftCorner<n, n>() = *inverse_factor_;
-    J_.template bottomRows<1>().setZero();
-    J_.template rightCols<1>().setZero();
+    // Unconstrained minimum x = -H^{-1} a = -J J^T a, with a = (g, 0). J is read from the
+    // caller's factor until the first change of the active set rotates it.
+    factor_is_own_ = false;
     if (nva_ == nv) {
-      J_(n, n) = 1.0 / std::sqrt(options_.elastic_penalty);
+      own_factor();
     }
     for (int k = 0; k < nva_; ++k) {
-      dvec_(k) = linalg::dot(J_.data() + k * nv, p.g.data(), n);
+      dvec_(k) = linalg::dot(factor_column(k), p.g.data(), n);
     }
     x_.setZero();
     for (int k = 0; k < nva_; ++k) {
-      const double* Jk = J_.data() + k * nv;
+      const double* Jk = factor_column(k);
       for (int i = 0; i < nva_; ++i) {
         x_(i) -= Jk[i] * dvec_(k);
       }
@@ -419,7 +418,7 @@ private:
       for (int k = q_; k < nva_; ++k) {
         const double dk = dvec_(k);
         d2_norm2 += dk * dk;
-        const double* Jk = J_.data() + k * nv;
+        const double* Jk = factor_column(k);
         for (int i = 0; i < nva_; ++i) {
           direction_(i) += Jk[i] * dk;
         }
@@ -476,9 +475,33 @@ private:
     }
   }
 
+  // Column k of J: the caller's inverse factor until the active set first changes, then the copy
+  // the Givens rotations update. Without a constraint entering (often so in an SQP's unconstrained
+  // steps) the n x n copy is never made.
+  const double* factor_column(int k) const
+  {
+    return factor_is_own_ ? J_.data() + k * nv : inverse_factor_->data() + static_cast<Eigen::Index>(k) * n;
+  }
+
+  // J with the elastic variable's row and column: J_(n, n) = 1 / sqrt(elastic_penalty).
+  void own_factor()
+  {
+    if (factor_is_own_) {
+      return;
+    }
+    J_.template topLeftCorner<n, n>() = *inverse_factor_;
+    J_.template bottomRows<1>().setZero();
+    J_.template rightCols<1>().setZero();
+    if (nva_ == nv) {
+      J_(n, n) = 1.0 / std::sqrt(options_.elastic_penalty);
+    }
+    factor_is_own_ = true;
+  }
+
   // Rotates dvec_(q..) onto dvec_(q) (columns of J alike) and appends it as column q of R.
   void append_active(int id, double sign, double u)
   {
+    own_factor();
     for (int j = nva_ - 1; j > q_; --j) {
       const double a = dvec_(j - 1);
       const double b = dvec_(j);
@@ -513,6 +536,7 @@ private:
   // Removes active entry k: shifts R's columns left, restores triangularity by Givens on rows.
   void drop_active(int k)
   {
+    own_factor();
     active_flag_[static_cast<std::size_t>(active_[static_cast<std::size_t>(k)])] = false;
     for (int j = k; j < q_ - 1; ++j) {
       const auto jj = static_cast<std::size_t>(j);
@@ -597,6 +621,7 @@ private:
   bool warm_accepted_ = false;
   int warm_count_ = 0;
 
+  bool factor_is_own_ = false;
   Matrix<nv, nv> J_;
   Matrix<nv, nv> R_;
   Vector<nv> x_;
