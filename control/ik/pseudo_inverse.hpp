@@ -4,7 +4,8 @@
 // plus the manipulability m = sqrt(det(J J^T)).
 //
 // Damping (singularity-robust inverse, Nakamura & Hanafusa 1986): lambda^2 = lambda_max^2
-// (1 - (m / m_threshold)^2) while m < m_threshold, else 0. With m_threshold = 0 (the default)
+// (1 - m / m_threshold)^2 while m < m_threshold, else 0: continuous with its slope at the
+// threshold, so J#, N and their derivatives have no kink there for the optimiser to meet. With m_threshold = 0 (the default)
 // J# is the exact Moore–Penrose inverse, as in the seed. While damping is active J# J != I, so
 // the task is tracked only approximately and N is not an exact projector: that is the price of
 // bounded joint speeds at a singularity. The derivatives include the dependence of lambda^2 on q.
@@ -15,6 +16,8 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cmath>
+#include <limits>
 
 namespace pkc {
 
@@ -55,12 +58,17 @@ PseudoInverseStatus compute_pseudo_inverse(const Eigen::Matrix<double, M, N>& J,
   const double m_ratio =
       settings.manipulability_threshold > 0.0 ? out.manipulability / settings.manipulability_threshold : 1.0;
   const bool damped = m_ratio < 1.0;
-  out.damping_sq = damped ? settings.max_damping_sq * (1.0 - m_ratio * m_ratio) : 0.0;
-  out.damping_sq_slope = damped ? -2.0 * settings.max_damping_sq * m_ratio / settings.manipulability_threshold : 0.0;
+  const double gap = 1.0 - m_ratio;
+  out.damping_sq = damped ? settings.max_damping_sq * gap * gap : 0.0;
+  out.damping_sq_slope = damped ? -2.0 * settings.max_damping_sq * gap / settings.manipulability_threshold : 0.0;
 
   out.gram_factor = gram;
   out.gram_factor.diagonal().array() += out.damping_sq;
   if (!linalg::cholesky_factor(out.gram_factor)) {
+    // Not the last configuration's inverse: a caller that ignores the status gets NaN, which its
+    // finiteness checks catch, instead of a finite but stale J# and N.
+    out.J_pinv.setConstant(std::numeric_limits<double>::quiet_NaN());
+    out.nullspace.setConstant(std::numeric_limits<double>::quiet_NaN());
     out.status = PseudoInverseStatus::singular;
     return out.status;
   }

@@ -26,9 +26,11 @@ double joint_limit_avoidance(const RobotModel<N, M, C>& model, const Eigen::Matr
     } else if (q(i) < lower_band) {
       excess = q(i) - lower_band;
     }
-    l += 0.5 * excess * excess * inv_sq;
+    // Outside the bands the term is zero even for q_soft = 0 (0 * inf would be NaN).
+    const double slope = excess != 0.0 ? excess * inv_sq : 0.0;
+    l += 0.5 * excess * slope;
     if (gradient != nullptr) {
-      (*gradient)(i) = excess * inv_sq;
+      (*gradient)(i) = slope;
     }
   }
   return l;

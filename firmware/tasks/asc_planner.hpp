@@ -62,7 +62,11 @@ private:
   void plan_node()
   {
     const std::int64_t t_node = plan_.start_ns + node_ * plan_.node_spacing_ns;
-    evaluate_chain(*model_, q_, settings_.pseudo_inverse, settings_.law.needs(), eval_);
+    if (evaluate_chain(*model_, q_, settings_.pseudo_inverse, settings_.law.needs(), eval_) ==
+        PseudoInverseStatus::singular) {
+      status_ = PlannerStatus::failed;
+      return;
+    }
     const Eigen::Matrix<double, N, 1> u = settings_.law.control(*model_, eval_);
     plan_.u[static_cast<std::size_t>(node_)] = u;
     ++node_;
@@ -73,8 +77,10 @@ private:
     const std::int64_t h_ns = plan_.node_spacing_ns / settings_.substeps;
     const double h = static_cast<double>(h_ns) * 1e-9;
     for (int s = 0; s < settings_.substeps; ++s) {
-      if (s > 0) {
-        evaluate_chain(*model_, q_, settings_.pseudo_inverse, Derivatives::none, eval_);
+      if (s > 0 && evaluate_chain(*model_, q_, settings_.pseudo_inverse, Derivatives::none, eval_) ==
+                       PseudoInverseStatus::singular) {
+        status_ = PlannerStatus::failed;
+        return;
       }
       q_ += h * velocity_ik(eval_, reference_.at(t_node + s * h_ns), u, settings_.gains);  // seed eq. (1)
     }

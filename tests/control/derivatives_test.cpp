@@ -285,5 +285,15 @@ TYPED_TEST(Derivatives, ObjectiveGradientsMatchFiniteDifferences)
   }
 }
 
+// Without a soft band (q_soft = 0) l_Jla is zero inside the limits, not NaN.
+TEST(JointLimitAvoidance, WithoutASoftBandIsZeroInsideTheLimits)
+{
+  constexpr auto panda = models::panda();
+  const Eigen::Matrix<double, 7, 1> q(panda.q_comfort.data());
+  Eigen::Matrix<double, 7, 1> g;
+  EXPECT_EQ(joint_limit_avoidance(panda, q, 0.0, &g), 0.0);
+  EXPECT_EQ(g, (Eigen::Matrix<double, 7, 1>::Zero()));
+}
+
 }  // namespace
 }  // namespace pkc

@@ -71,6 +71,51 @@ TEST(PseudoInverse, DampingBoundsJointSpeedsNearSingularity)
   EXPECT_DOUBLE_EQ(comfort.pinv.damping_sq, 0.0);
 }
 
+// Where the damping sets in, J#, N and their derivatives are continuous: the schedule
+// lambda^2 = lambda_max^2 (1 - m / m_t)^2 has no kink at m = m_t for the optimiser to meet. (With
+// lambda_max^2 (1 - (m / m_t)^2) the derivative of J# r jumped there by 1.98 on this path.)
+TEST(PseudoInverse, TheDampingSetsInWithoutAJumpInTheDerivatives)
+{
+  const PseudoInverseSettings damped{0.02, 1e-3};
+  const Vec7 q_cmf(panda.q_comfort.data());
+  Vec7 bent = Vec7::Zero();
+  bent(3) = -0.0698;
+  const auto q_at = [&](double a) { return Vec7((1.0 - a) * q_cmf + a * bent); };
+  double ok = 0.0;  // m above the threshold
+  double low = 1.0;
+  ASSERT_EQ(evaluate(q_at(low), damped).pinv.status, PseudoInverseStatus::damped);
+  for (int k = 0; k < 60; ++k) {
+    const double mid = 0.5 * (ok + low);
+    (evaluate(q_at(mid), damped).pinv.status == PseudoInverseStatus::ok ? ok : low) = mid;
+  }
+  Vec6 r = Vec6::Zero();
+  r.head<3>().setConstant(0.1);
+  const auto d_action_at = [&](double a) {
+    const auto e = evaluate(q_at(a), damped);
+    Mat7 d;
+    pseudo_inverse_action_derivative(e.J, e.dJ, e.pinv, r, Vec7::Zero().eval(), d);
+    return d;
+  };
+  const auto above = evaluate(q_at(ok - 1e-9), damped);
+  const auto below = evaluate(q_at(low + 1e-9), damped);
+  ASSERT_EQ(above.pinv.status, PseudoInverseStatus::ok);
+  ASSERT_EQ(below.pinv.status, PseudoInverseStatus::damped);
+  EXPECT_LT((below.pinv.J_pinv - above.pinv.J_pinv).norm(), 1e-6);
+  EXPECT_LT((d_action_at(low + 1e-9) - d_action_at(ok - 1e-9)).norm(), 1e-3);
+}
+
+// A singular evaluation leaves no finite J# or N behind from the configuration before it.
+TEST(PseudoInverse, ASingularEvaluationLeavesNoStaleInverse)
+{
+  ChainEvaluation<7, 6> e;
+  ASSERT_EQ(evaluate_chain(panda, Vec7(panda.q_comfort.data()), PseudoInverseSettings{}, Derivatives::none, e),
+            PseudoInverseStatus::ok);
+  ASSERT_EQ(evaluate_chain(panda, Vec7::Zero().eval(), PseudoInverseSettings{}, Derivatives::none, e),
+            PseudoInverseStatus::singular);
+  EXPECT_FALSE(e.pinv.J_pinv.allFinite());
+  EXPECT_FALSE(e.pinv.nullspace.allFinite());
+}
+
 TEST(VelocityIk, ProducesTheEffectiveTaskVelocityWhateverTheNullspaceControl)
 {
   SplitMix64 rng(9);

@@ -3,6 +3,7 @@
 
 #include "control/collision/distance.hpp"
 #include "tests/control/collision/random_shapes.hpp"
+#include "tests/control/collision/reference_distance.hpp"
 
 #include <gtest/gtest.h>
 
@@ -51,17 +52,24 @@ TEST(CapsuleCapsule, DistanceIsSymmetricAndWitnessesSwap)
   }
 }
 
-TEST(SphereCapsule, DistanceIsSymmetric)
+// Against an independent reference (golden-section search along the capsule's axis), from either
+// side: the sphere-capsule distance is the capsule's, with the witnesses and the normal swapped.
+TEST(SphereCapsule, MatchesTheGoldenSectionDistanceFromEitherSide)
 {
   ShapeSampler rng(22);
   for (int i = 0; i < 1000; ++i) {
     const Sphere s{rng.point(), 0.1};
     const Capsule c{rng.point(), rng.point(), 0.2};
+    const double reference = test::golden_point_segment(s.centre, c.a, c.b) - 0.1 - 0.2;
     const SignedDistance sc = distance(s, c);
     const SignedDistance cs = distance(c, s);
-    EXPECT_EQ(sc.distance, cs.distance);
-    EXPECT_EQ(sc.point_a, cs.point_b);
-    EXPECT_EQ(sc.normal, -cs.normal);
+    EXPECT_NEAR(sc.distance, reference, 1e-9) << "pair " << i;
+    EXPECT_NEAR(cs.distance, reference, 1e-9) << "pair " << i;
+    EXPECT_EQ(sc.point_a, s.centre) << "the sphere's core is its centre";
+    EXPECT_EQ(cs.point_b, s.centre);
+    EXPECT_NEAR(test::golden_point_segment(sc.point_b, c.a, c.b), 0.0, 1e-9) << "the witness lies on the axis";
+    EXPECT_NEAR((sc.point_b - sc.point_a).dot(sc.normal), sc.distance + 0.3, 1e-9) << "the normal points from a to b";
+    EXPECT_NEAR((cs.point_b - cs.point_a).dot(cs.normal), cs.distance + 0.3, 1e-9);
   }
 }
 
