@@ -32,6 +32,7 @@ enum class ScheduleStatus : std::uint8_t {
   mpc_without_work_budget,   // budget_work_units <= 0: the deterministic backend could never run it
   servo_period_mismatch,     // a task integrates or predicts with a servo period other than the minor frame
   mpc_period_mismatch,       // the MPC task's deadline period differs from its scheduled period
+  plan_wait_below_first_plan, // the servo would stop for a stale plan before the first plan starts
 };
 
 struct Schedule {
@@ -92,6 +93,11 @@ template <typename Servo, typename Mpc>
   }
   if (mpc != nullptr && mpc->period_ns() != schedule.task(TaskId::mpc).period_ns) {
     return ScheduleStatus::mpc_period_mismatch;
+  }
+  // The first plan is valid from the first MPC job's deadline, offset + period after the start.
+  const TaskSpec& planning = schedule.task(TaskId::mpc);
+  if (mpc != nullptr && servo.plan_wait_limit_ns() <= planning.offset_ns + planning.period_ns) {
+    return ScheduleStatus::plan_wait_below_first_plan;
   }
   return ScheduleStatus::ok;
 }

@@ -10,13 +10,16 @@
 // Tasks see scheduled times (t0 + k * period), never wake-up times, so the servo's arithmetic is
 // the deterministic backend's; wake-up lateness goes to the statistics. A servo tick that starts
 // late runs immediately (ticks are never skipped) and is recorded as an overrun with its
-// lateness when that exceeds the servo's budget.
+// lateness when that exceeds the servo's budget; one that starts more than
+// servo_max_lateness_ns late stops the arm (StopReason::overrun). The MPC thread asks for
+// SCHED_FIFO only if the servo got it: a real-time MPC would otherwise preempt the servo.
 
 #include "firmware/executive/executive_stats.hpp"
 #include "firmware/executive/schedule.hpp"
 #include "firmware/runtime/memory_lock.hpp"
 #include "firmware/runtime/realtime_thread.hpp"
 #include "firmware/tasks/mpc_release.hpp"
+#include "firmware/tasks/state_snapshot.hpp"
 
 #include <atomic>
 #include <cerrno>
@@ -34,6 +37,9 @@ struct RealtimeSettings {
   // tick runs late; after it the job predicts from the older snapshot.
   std::int64_t mpc_snapshot_wait_ns = 2'000'000;
   int mpc_units_per_slice = 1;                  // clock checked between slices
+  // A servo tick that starts later than this after its scheduled time stops the arm
+  // (StopReason::overrun): behind by more, the drives get stale, bunched set-points.
+  std::int64_t servo_max_lateness_ns = 5'000'000;
   std::int64_t start_delay_ns = 5'000'000;      // time for both threads to be up before tick 0
 };
 
@@ -100,7 +106,10 @@ public:
     RealtimeThread mpc_thread;
     report_.servo_thread = servo_thread.start(settings_.servo, &LinuxRealtimeExecutive::servo_body, this);
     if (report_.servo_thread.status != ThreadStart::failed && mpc_ != nullptr) {
-      report_.mpc_thread = mpc_thread.start(settings_.mpc, &LinuxRealtimeExecutive::mpc_body, this);
+      // A real-time MPC beside a servo under SCHED_OTHER would preempt it whenever they share a CPU.
+      RealtimeThreadConfig mpc_config = settings_.mpc;
+      mpc_config.realtime = report_.servo_thread.fifo;
+      report_.mpc_thread = mpc_thread.start(mpc_config, &LinuxRealtimeExecutive::mpc_body, this);
     } else {
       report_.mpc_thread = ThreadStartResult{ThreadStart::realtime, 0, ""};
     }
@@ -131,6 +140,9 @@ private:
       const std::int64_t wake = report_.t0_ns + k * period;
       sleep_until(wake);
       const std::int64_t start = monotonic_ns();
+      if (start - wake > settings_.servo_max_lateness_ns) {
+        servo_->request_stop(StopReason::overrun);
+      }
       servo_->tick(time_base_ns_ + k * period);
       const std::int64_t end = monotonic_ns();
       wakeup_.record(start - wake);
@@ -152,8 +164,9 @@ private:
       if (servo_done_.load(std::memory_order_acquire)) {
         return;
       }
-      // Released on the boundary tick's snapshot: an older one names the plan before the one the
-      // servo starts at the boundary, and the prediction would follow the wrong control.
+      // Released on the boundary tick's snapshot if it comes within the wait. An older one predicts
+      // the same state (the prediction follows the servo's own rule for taking plans), only over a
+      // longer stretch.
       const std::int64_t wait_until = report_.t0_ns + release + settings_.mpc_snapshot_wait_ns;
       while (!mpc_->snapshot_ready(time_base_ns_ + release) && monotonic_ns() < wait_until) {
         sleep_until(monotonic_ns() + kSnapshotPollNs);

@@ -33,21 +33,35 @@ ThreadStartResult RealtimeThread::start(const RealtimeThreadConfig& config, void
   pthread_attr_t attr;
   pthread_attr_init(&attr);
   pthread_attr_setstacksize(&attr, config.stack_bytes);
-  // Explicit scheduling: without PTHREAD_EXPLICIT_SCHED the new thread inherits the creator's
-  // policy and the SCHED_FIFO request is silently ignored (pthread_attr_setinheritsched(3)).
-  pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
-  pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
-  sched_param param{};
-  param.sched_priority = config.priority;
-  pthread_attr_setschedparam(&attr, &param);
-  int rc = pthread_create(&thread_, &attr, &RealtimeThread::trampoline, this);
+  int rc = 0;
+  bool run_unprivileged = !config.realtime;
+  if (config.realtime) {
+    // Explicit scheduling: without PTHREAD_EXPLICIT_SCHED the new thread inherits the creator's
+    // policy and the SCHED_FIFO request is silently ignored (pthread_attr_setinheritsched(3)).
+    pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
+    pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
+    sched_param param{};
+    param.sched_priority = config.priority;
+    rc = pthread_attr_setschedparam(&attr, &param);
+    if (rc == 0) {
+      rc = pthread_create(&thread_, &attr, &RealtimeThread::trampoline, this);
+    }
+    if (rc == EINVAL) {
+      pthread_attr_destroy(&attr);
+      result.error = rc;
+      result.warning = "invalid SCHED_FIFO priority or thread attributes";
+      return result;
+    }
+    run_unprivileged = rc == EPERM;
+    result.fifo = rc == 0;
+  }
   result.status = ThreadStart::realtime;
-  if (rc == EPERM || rc == EINVAL) {
-    // Not permitted to use real-time scheduling: run under the default policy instead.
+  if (run_unprivileged) {
     result.status = ThreadStart::degraded;
     result.error = rc;
-    result.warning = "SCHED_FIFO not permitted (needs CAP_SYS_NICE or RLIMIT_RTPRIO): running under SCHED_OTHER, "
-                     "deadlines are not guaranteed";
+    result.warning = config.realtime ? "SCHED_FIFO not permitted (needs CAP_SYS_NICE or RLIMIT_RTPRIO): running "
+                                       "under SCHED_OTHER, deadlines are not guaranteed"
+                                     : "SCHED_FIFO not requested: running under SCHED_OTHER";
     pthread_attr_setinheritsched(&attr, PTHREAD_INHERIT_SCHED);
     rc = pthread_create(&thread_, &attr, &RealtimeThread::trampoline, this);
   }

@@ -1,9 +1,10 @@
 #pragma once
 // A genuine (if local) nullspace planner: the ASC law evaluated along the predicted horizon.
 // From the predicted initial state it rolls the velocity-level IK (seed eq. 1) forward by Euler
-// with `substeps` steps per node interval; at node j it sets u_j = -k grad l(q(t_j)) and holds
-// u_j over the interval to t_{j+1} (explicit in u, so each node costs one gradient). One work
-// unit = one node. The executed motion then interpolates these nodes (eq. 11a), like any plan.
+// with `substeps` steps per node interval; at node j >= 1 it sets u_j = -k grad l(q(t_j)) and
+// holds u_j over the interval to t_{j+1} (explicit in u, so each node costs one gradient); node 0
+// is the control in force at the plan's start, the continuity constraint between horizons. One
+// work unit = one node. The executed motion then interpolates these nodes (eq. 11a), like any plan.
 
 #include "control/ik/chain_evaluation.hpp"
 #include "control/ik/differential_ik.hpp"
@@ -41,6 +42,7 @@ public:
   void begin(const MpcSnapshot<N>& snapshot, std::int64_t plan_start_ns)
   {
     q_ = snapshot.state.q;
+    u_applied_ = snapshot.u_applied;
     node_ = 0;
     plan_.start_ns = plan_start_ns;
     plan_.node_spacing_ns = settings_.node_spacing_ns;
@@ -67,7 +69,7 @@ private:
       status_ = PlannerStatus::failed;
       return;
     }
-    const Eigen::Matrix<double, N, 1> u = settings_.law.control(*model_, eval_);
+    const Eigen::Matrix<double, N, 1> u = node_ == 0 ? u_applied_ : settings_.law.control(*model_, eval_);
     plan_.u[static_cast<std::size_t>(node_)] = u;
     ++node_;
     if (node_ == plan_.node_count) {
@@ -94,6 +96,7 @@ private:
   AscPlannerSettings settings_;
   ChainEvaluation<N, M> eval_;
   Eigen::Matrix<double, N, 1> q_ = Eigen::Matrix<double, N, 1>::Zero();
+  Eigen::Matrix<double, N, 1> u_applied_ = Eigen::Matrix<double, N, 1>::Zero();
   int node_ = 0;
   PlannerStatus status_ = PlannerStatus::failed;
   Plan plan_;

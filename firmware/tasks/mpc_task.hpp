@@ -79,10 +79,11 @@ public:
     const Snapshot& s = snapshots_->front();
     job_cycle_ = cycle_++;
     if (s.mode == ServoMode::stopping || s.mode == ServoMode::stopped) {
+      // A stopped servo has dropped its plans: after a restart it follows none of them.
+      last_ = Plan{};
+      previous_ = Plan{};
       return MpcRelease::servo_stopped;
     }
-    servo_mode_ = s.mode;
-    servo_sequence_ = s.plan_sequence;
     predicted_ = s.command;
     predicted_t_ns_ = s.t_ns;
     deadline_ns_ = t_ns + settings_.period_ns;
@@ -144,17 +145,20 @@ public:
 private:
   enum class Phase : std::uint8_t { idle, predicting, planning };
 
-  // Whether the servo follows the last published plan at t (else it applies its ASC fallback).
-  [[nodiscard]] bool on_plan(std::int64_t t_ns) const
-  {
-    return servo_mode_ == ServoMode::plan && last_.sequence == servo_sequence_ && last_.covers(t_ns);
-  }
+  // The plan the servo follows at t by its own rule (ServoTask::activate_due): every published
+  // plan from its first tick at or after start_ns, the one before until then. Not the plan the
+  // snapshot names: a plan published just after the boundary tick, or a release on the snapshot
+  // before it, still takes over at the boundary or one tick later.
+  [[nodiscard]] const Plan& plan_at(std::int64_t t_ns) const { return last_.start_ns <= t_ns ? last_ : previous_; }
+
+  // Whether the servo follows a plan at t (else it applies its ASC fallback).
+  [[nodiscard]] bool on_plan(std::int64_t t_ns) const { return plan_at(t_ns).covers(t_ns); }
 
   // The servo's control at t as the servo itself will choose it (ServoTask::track).
   Vec applied_control(std::int64_t t_ns, const ChainEvaluation<N, M>& eval) const
   {
     if (on_plan(t_ns)) {
-      return interpolate(last_, t_ns);  // seed eq. (11a)
+      return interpolate(plan_at(t_ns), t_ns);  // seed eq. (11a)
     }
     return servo_.fallback.control(*model_, eval);
   }
@@ -234,6 +238,7 @@ private:
       note_no_plan(deadline_ns_);
       return;
     }
+    previous_ = last_;
     last_ = plan;
     last_.sequence = ++sequence_;
     plans_->write(last_);
@@ -269,12 +274,11 @@ private:
   std::uint32_t job_cycle_ = 0;
   std::uint32_t sequence_ = 0;
   std::int64_t deadline_ns_ = 0;
-  ServoMode servo_mode_ = ServoMode::asc;
-  std::uint32_t servo_sequence_ = 0;
   JointCommand<N> predicted_;
   std::int64_t predicted_t_ns_ = 0;
   MpcSnapshot<N> start_;
-  Plan last_;
+  Plan last_;      // the last published plan
+  Plan previous_;  // the one published before it
   EventLog<kLogCapacity> log_;
   OverrunLog<kOverrunCapacity> overruns_;
 };

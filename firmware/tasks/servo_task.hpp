@@ -26,6 +26,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 namespace pkc::firmware {
 
@@ -77,6 +78,7 @@ public:
     t0_ns_ = t0_ns;
     mode_ = ServoMode::asc;
     stop_reason_ = StopReason::none;
+    requested_stop_ = StopReason::none;
     has_active_ = false;
     has_pending_ = false;
     publish_snapshot(t0_ns);
@@ -84,13 +86,28 @@ public:
   }
 
   [[nodiscard]] std::int64_t period_ns() const { return settings_.command.period_ns; }
+  // How long the servo runs without a covering plan before it stops (stale_plan); unbounded when
+  // it expects none.
+  [[nodiscard]] std::int64_t plan_wait_limit_ns() const
+  {
+    return settings_.expect_plans ? settings_.stale_plan_timeout_ns : std::numeric_limits<std::int64_t>::max();
+  }
+
+  // A controlled stop for a reason the servo cannot see itself (the executive's lateness
+  // supervision), taken at the next tick. Called from the servo's own thread, between ticks.
+  void request_stop(StopReason reason)
+  {
+    if (requested_stop_ == StopReason::none) {
+      requested_stop_ = reason;
+    }
+  }
 
   void tick(std::int64_t t_ns)
   {
     ++ticks_;
     joints_->read(t_ns, states_);
-    StopReason reason = monitor();
-    take_new_plan(reason);
+    StopReason reason = requested_stop_ != StopReason::none ? requested_stop_ : monitor();
+    take_new_plan(reason, t_ns);
     if (mode_ != ServoMode::stopping && mode_ != ServoMode::stopped) {
       if (reason == StopReason::none) {
         reason = track(t_ns);
@@ -163,11 +180,14 @@ private:
   }
 
   // At most one new plan per tick is taken; a plan with a non-finite control is a monitor trip.
-  void take_new_plan(StopReason& reason)
+  // A pending plan whose start has come is activated first: a late tick that finds the next plan
+  // already published must not overwrite the one due now.
+  void take_new_plan(StopReason& reason, std::int64_t t_ns)
   {
     if (!plans_->update()) {
       return;
     }
+    activate_due(t_ns);
     const Plan& incoming = plans_->front();
     if (!incoming.controls_finite()) {
       reason = reason == StopReason::none ? StopReason::non_finite : reason;
@@ -177,7 +197,7 @@ private:
     has_pending_ = true;
   }
 
-  StopReason track(std::int64_t t_ns)
+  void activate_due(std::int64_t t_ns)
   {
     if (has_pending_ && plans_slots_[1 - active_slot_].start_ns <= t_ns) {
       active_slot_ = 1 - active_slot_;
@@ -185,6 +205,11 @@ private:
       has_active_ = true;
       log_.record(t_ns, EventKind::plan_activated, active().sequence);
     }
+  }
+
+  StopReason track(std::int64_t t_ns)
+  {
+    activate_due(t_ns);
     const bool covered = has_active_ && active().covers(t_ns);
     Derivatives derivatives = settings_.command.level == IkLevel::acceleration ? Derivatives::first_order : Derivatives::none;
     if (!covered) {
@@ -234,7 +259,6 @@ private:
     s.t_ns = t_ns;
     s.command = cmd_;
     s.mode = mode_;
-    s.plan_sequence = mode_ == ServoMode::plan ? active().sequence : 0;
     s.tick = ticks_;
     snapshots_->publish();
   }
@@ -257,6 +281,7 @@ private:
   bool has_pending_ = false;
   ServoMode mode_ = ServoMode::asc;
   StopReason stop_reason_ = StopReason::none;
+  StopReason requested_stop_ = StopReason::none;
   std::int64_t t0_ns_ = 0;
   std::uint64_t ticks_ = 0;
   std::uint64_t limited_joint_ticks_ = 0;

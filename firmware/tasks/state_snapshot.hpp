@@ -24,6 +24,7 @@ enum class StopReason : std::uint8_t {
   stale_plan,           // MPC plans expected but none has covered now for too long
   hal_fault,            // a joint reports a fault or is no longer enabled
   singular,             // J J^T of the commanded configuration cannot be factored: no J#, no IK step
+  overrun,              // the servo fell further behind its schedule than the executive tolerates
 };
 
 template <int N>
@@ -31,7 +32,6 @@ struct StateSnapshot {
   std::int64_t t_ns = 0;           // time at which `command` holds (the tick's time + h_RT)
   JointCommand<N> command;         // the target just written
   ServoMode mode = ServoMode::asc;
-  std::uint32_t plan_sequence = 0; // sequence of the active plan (mode == plan)
   std::uint64_t tick = 0;
 };
 

@@ -89,6 +89,8 @@ const char* stop_reason_name(StopReason reason)
     return "HAL fault";
   case StopReason::singular:
     return "singular configuration";
+  case StopReason::overrun:
+    return "servo overrun";
   }
   return "unknown";
 }

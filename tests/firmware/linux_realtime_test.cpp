@@ -8,9 +8,13 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <thread>
 
 namespace pkc::firmware {
 namespace {
@@ -61,6 +65,62 @@ TEST(RealtimeRunReport, IsDegradedWhenTheMpcThreadFailedToStart)
   EXPECT_FALSE(report.degraded());
   report.mpc_thread.status = linux_rt::ThreadStart::failed;
   EXPECT_TRUE(report.degraded());
+}
+
+// The servo behind a tick that takes longer than its period: each tick starts later than the
+// last (however fast the machine, a 1.5 ms tick cannot keep a 1 ms schedule), and once one
+// starts more than servo_max_lateness_ns late the executive stops the arm.
+struct SlowServo {
+  panda::Servo* servo;
+  void tick(std::int64_t t_ns)
+  {
+    servo->tick(t_ns);
+    std::this_thread::sleep_for(std::chrono::microseconds(1500));
+  }
+  void request_stop(StopReason reason) { servo->request_stop(reason); }
+  [[nodiscard]] std::int64_t period_ns() const { return servo->period_ns(); }
+  [[nodiscard]] std::int64_t plan_wait_limit_ns() const { return servo->plan_wait_limit_ns(); }
+};
+
+TEST(LinuxRealtimeExecutive, StopsTheArmWhenTheServoFallsBehindItsSchedule)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  ASSERT_TRUE(rig->started);
+  SlowServo slow{&rig->servo};
+  linux_rt::LinuxRealtimeExecutive<SlowServo, test::PandaRig<>::Mpc> exec(default_schedule(), slow, nullptr,
+                                                                         linux_rt::RealtimeSettings{}, 0);
+  const linux_rt::RealtimeRunReport report = exec.run_frames(100);
+  ASSERT_NE(report.servo_thread.status, linux_rt::ThreadStart::failed);
+  EXPECT_EQ(rig->servo.ticks(), 100U);
+  EXPECT_EQ(rig->servo.stop_reason(), StopReason::overrun);
+  EXPECT_NE(rig->servo.mode(), ServoMode::asc);
+}
+
+TEST(RealtimeThread, RunsUnderTheDefaultPolicyWhenRealTimeIsNotRequested)
+{
+  std::atomic<bool> ran{false};
+  linux_rt::RealtimeThreadConfig config;
+  config.realtime = false;
+  linux_rt::RealtimeThread thread;
+  const linux_rt::ThreadStartResult result =
+      thread.start(config, [](void* flag) { static_cast<std::atomic<bool>*>(flag)->store(true); }, &ran);
+  thread.join();
+  EXPECT_EQ(result.status, linux_rt::ThreadStart::degraded);
+  EXPECT_FALSE(result.fifo);
+  EXPECT_EQ(result.error, 0);
+  EXPECT_TRUE(ran.load());
+}
+
+// A priority outside SCHED_FIFO's 1..99 is a configuration error, not a lack of permission.
+TEST(RealtimeThread, RefusesAnInvalidFifoPriority)
+{
+  linux_rt::RealtimeThreadConfig config;
+  config.priority = 0;
+  linux_rt::RealtimeThread thread;
+  const linux_rt::ThreadStartResult result = thread.start(config, [](void*) {}, nullptr);
+  thread.join();
+  EXPECT_EQ(result.status, linux_rt::ThreadStart::failed);
+  EXPECT_EQ(result.error, EINVAL);
 }
 
 }  // namespace

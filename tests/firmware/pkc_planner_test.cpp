@@ -164,6 +164,110 @@ TEST(PkcPlanner, PlanOfFrameKIsActiveExactlyFromFrameKPlusOneAndContinuesTheAppl
   EXPECT_EQ(checked, 30);
 }
 
+// The servo and the MPC task stepped by hand at 1 ms, as the deterministic executive orders them
+// (tick, then release at a boundary, then MPC work), except at the 200 ms hand-over, which runs in
+// the order `order` gives: how a late servo thread meets the MPC on the Linux backend.
+enum class HandOverOrder {
+  publish_after_boundary_tick,  // the job of frame 100 ms publishes just after the tick at 200 ms
+  release_before_boundary_tick, // the release at 200 ms takes the snapshot of the tick at 199 ms
+  next_plan_before_late_tick,   // ... and its job publishes the 300 ms plan before that tick runs
+};
+
+struct HandOver {
+  double state_error = 0.0;        // |predicted state for 300 ms - the servo's|, q and qd
+  double control_error = 0.0;      // |predicted control at 300 ms - the plan's in force there|
+  std::uint32_t active_at_200 = 0;  // the servo's plan after the tick at 200 ms
+  std::int64_t active_start_at_200 = -1;
+};
+
+HandOver hand_over(HandOverOrder order)
+{
+  auto rig = std::make_unique<PkcRig<>>();
+  EXPECT_TRUE(rig->started);
+  auto& servo = rig->servo;
+  auto& mpc = rig->mpc;
+  HandOver result;
+  std::vector<panda::PkcPlan> published;
+  for (std::int64_t t = 0; t < 300 * kMs; t += kMs) {
+    if (t == 200 * kMs) {
+      if (order == HandOverOrder::publish_after_boundary_tick) {
+        servo.tick(t);
+        while (mpc.busy()) {
+          mpc.step(1000, t);  // done at its deadline: on time
+        }
+        mpc.release(t);
+      } else {
+        while (mpc.busy()) {
+          mpc.step(1000, t);
+        }
+        mpc.release(t);
+        if (order == HandOverOrder::next_plan_before_late_tick) {
+          while (mpc.busy()) {
+            mpc.step(1000, t + 2 * kMs);
+          }
+        }
+        servo.tick(t);
+      }
+      result.active_at_200 = servo.active_sequence();
+      result.active_start_at_200 = servo.active_start_ns();
+    } else {
+      servo.tick(t);
+      if (t % kPeriod == 0) {
+        mpc.release(t);
+      }
+    }
+    const bool hold_back = order == HandOverOrder::publish_after_boundary_tick && t >= 100 * kMs && t < 200 * kMs;
+    if (!hold_back && mpc.busy()) {
+      mpc.step(4, t + kMs);
+    }
+    if (published.empty() || published.back().sequence != mpc.last_published().sequence) {
+      published.push_back(mpc.last_published());
+    }
+  }
+  // The tick at 299 ms commanded the state for 300 ms, which the job released at 200 ms predicted.
+  const MpcSnapshot<7>& p = mpc.last_prediction();
+  EXPECT_EQ(p.t_ns, 300 * kMs);
+  result.state_error = std::max((p.state.q - servo.command().q).cwiseAbs().maxCoeff(),
+                                (p.state.qd - servo.command().qd).cwiseAbs().maxCoeff());
+  const auto in_force = std::find_if(published.begin(), published.end(),
+                                     [](const panda::PkcPlan& plan) { return plan.start_ns == 200 * kMs; });
+  EXPECT_NE(in_force, published.end());
+  if (in_force != published.end()) {
+    result.control_error = (p.u_applied - interpolate(*in_force, 300 * kMs)).cwiseAbs().maxCoeff();
+  }
+  return result;
+}
+
+// A plan published one tick after its start is followed from the tick after (the servo takes every
+// plan at its first tick at or after start_ns), and the MPC predicts exactly that: the next
+// horizon starts from the servo's state and continues its control, bit for bit.
+TEST(PkcPlanner, APlanPublishedJustAfterTheBoundaryTickIsPredictedAsTheServoFollowsIt)
+{
+  const HandOver h = hand_over(HandOverOrder::publish_after_boundary_tick);
+  EXPECT_EQ(h.state_error, 0.0);
+  EXPECT_EQ(h.control_error, 0.0);
+}
+
+// Released on the snapshot of the tick before a late boundary tick (the state commanded for the
+// boundary), the prediction is the same as from the boundary tick's own.
+TEST(PkcPlanner, AReleaseOnTheSnapshotBeforeALateBoundaryTickPredictsExactly)
+{
+  const HandOver h = hand_over(HandOverOrder::release_before_boundary_tick);
+  EXPECT_EQ(h.state_error, 0.0);
+  EXPECT_EQ(h.control_error, 0.0);
+  EXPECT_EQ(h.active_start_at_200, 200 * kMs);
+}
+
+// A boundary tick so late that the next plan is already published activates the plan due now
+// before it takes the next one: the 200 ms plan is not overwritten and skipped.
+TEST(PkcPlanner, ALateBoundaryTickThatFindsTheNextPlanStillActivatesThePlanDueNow)
+{
+  const HandOver h = hand_over(HandOverOrder::next_plan_before_late_tick);
+  EXPECT_EQ(h.active_start_at_200, 200 * kMs);
+  EXPECT_EQ(h.active_at_200, 2U);
+  EXPECT_EQ(h.state_error, 0.0);
+}
+
 // The controller plans in trajectory time; with an executive that starts (and a trajectory that
 // begins) at 37 ms, as in the demo after the drives came up, every plan still starts on a release.
 TEST(PkcPlanner, PlansAreStampedOnTheExecutiveClockWhenTheTrajectoryStartsLater)

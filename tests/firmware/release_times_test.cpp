@@ -14,8 +14,10 @@ namespace {
 struct RecordingServo {
   std::vector<std::int64_t> ticks;
   std::int64_t period = 1'000'000;
+  std::int64_t plan_wait = 500'000'000;
   void tick(std::int64_t t) { ticks.push_back(t); }
   [[nodiscard]] std::int64_t period_ns() const { return period; }
+  [[nodiscard]] std::int64_t plan_wait_limit_ns() const { return plan_wait; }
 };
 
 struct RecordingMpc {
@@ -72,6 +74,23 @@ TEST(DeterministicExecutive, RunsNothingOnAScheduleThatFailsValidation)
   EXPECT_EQ(exec.run_frames(10), ScheduleStatus::period_not_on_minor_grid);
   EXPECT_TRUE(servo.ticks.empty());
   EXPECT_EQ(exec.stats().minor_frames, 0U);
+}
+
+// A servo that stops for a stale plan after 500 ms cannot wait for a first plan valid from 600 ms.
+TEST(DeterministicExecutive, RunsNothingWhenTheServoWouldGiveUpBeforeTheFirstPlan)
+{
+  const NullStopwatch watch;
+  RecordingServo servo;
+  RecordingMpc mpc;
+  mpc.period = 600'000'000;
+  DeterministicExecutive<RecordingServo, RecordingMpc, NullStopwatch> exec(default_schedule(600'000'000), servo, &mpc,
+                                                                          watch, 0);
+  EXPECT_EQ(exec.run_frames(10), ScheduleStatus::plan_wait_below_first_plan);
+  EXPECT_TRUE(servo.ticks.empty());
+  servo.plan_wait = 600'000'001;
+  DeterministicExecutive<RecordingServo, RecordingMpc, NullStopwatch> patient(default_schedule(600'000'000), servo, &mpc,
+                                                                             watch, 0);
+  EXPECT_EQ(patient.run_frames(10), ScheduleStatus::ok);
 }
 
 TEST(DeterministicExecutive, RunsNothingWhenATaskIsConfiguredForAnotherPeriod)

@@ -73,6 +73,29 @@ TEST(PandaManipulability, AscPlannerThroughTheMpcRaisesTheMinimumWellAboveRmrc)
   EXPECT_LT(planned.max_position_error, 2e-3);
 }
 
+// Every ASC plan continues the control in force where it starts (the continuity constraint), bit
+// for bit: its node 0 is the previous plan at its start.
+TEST(PandaManipulability, EveryAscPlanStartsWithTheControlInForce)
+{
+  auto rig = std::make_unique<test::PandaRig<>>(test::RigOptions{});
+  panda::Plan previous{};
+  std::uint32_t seen = 0;
+  int checked = 0;
+  for (int k = 0; k < 1'000; ++k) {
+    rig->executive.run_frames(1);
+    if (rig->mpc.plans_published() != seen) {
+      seen = rig->mpc.plans_published();
+      const panda::Plan& plan = rig->mpc.last_published();
+      if (previous.node_count > 0) {
+        EXPECT_EQ(plan.u[0], interpolate(previous, plan.start_ns)) << "plan " << plan.sequence;
+        ++checked;
+      }
+      previous = plan;
+    }
+  }
+  EXPECT_EQ(checked, 9);
+}
+
 // Eq. (2) with Kp = 25, Kd = 10 and the exact feed-forward: the error stays at the Euler
 // discretisation's level (measured 0.09 mm) while no joint limit is active. RMRC on this level
 // is not used here: its undamped approach to the singularity saturates the velocity limits.
