@@ -36,6 +36,7 @@ enum class JointFault : std::uint8_t {
   pdo_timeout,            // several consecutive cycles without process data
   drive_fault,            // the drive is in CiA 402 Fault (see JointHealth::emcy_code)
   target_out_of_range,    // a target does not fit the drive's position range
+  not_operational,        // the drive left NMT operational (no PDOs): restarted, clears once it is back
 };
 
 enum class DrivePower : std::uint8_t {

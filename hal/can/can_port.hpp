@@ -11,6 +11,8 @@ namespace pkc::hal {
 enum class CanIoResult : std::uint8_t {
   ok,            // frame sent / received
   would_block,   // nothing to receive, or transmit queue full (EAGAIN / ENOBUFS): try next cycle
+  skipped,       // receive: the port's per-call bound was spent on records that are no frame for
+                 // the caller (error reports, malformed records); more may wait: call again
   bus_off,       // controller is bus-off: nothing is sent until it recovers
   not_supported, // e.g. an FD frame on a classic-only port
   error,         // any other failure; see CanPortStatus

@@ -31,7 +31,8 @@ static_assert(can_error::kControllerRxOverflow == CAN_ERR_CRTL_RX_OVERFLOW &&
               can_error::kProtocolActive == CAN_ERR_PROT_ACTIVE && can_error::kErrorFrameLength == CAN_ERR_DLC);
 static_assert(CanFrame::kExtendedIdMask == CAN_EFF_MASK && CanFrame::kStandardIdMask == CAN_SFF_MASK);
 
-// A flood of error frames must not keep one receive() call busy for ever.
+// A flood of error frames must not keep one receive() call busy for ever; the caller's own
+// budget decides whether to call again (CanIoResult::skipped).
 constexpr int kMaxRecordsPerReceive = 64;
 
 std::string errno_text(int error)
@@ -327,7 +328,9 @@ CanIoResult SocketCanPort::receive(CanFrame& frame)
     ++status_.rx_frames;
     return CanIoResult::ok;
   }
-  return CanIoResult::would_block;
+  // Not would_block: data frames may be queued behind the skipped records, and a caller that
+  // took would_block for an empty queue would leave them for the next cycle.
+  return CanIoResult::skipped;
 }
 
 }  // namespace pkc::hal

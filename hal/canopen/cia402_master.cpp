@@ -11,10 +11,10 @@ namespace {
 // Bound on frames drained per port per call, so a babbling bus cannot stall the servo task.
 constexpr int kMaxFramesPerReceive = 512;
 
-bool is_master_fault(JointFault fault)
+bool is_setup_fault(JointFault fault)
 {
-  return fault == JointFault::heartbeat_lost || fault == JointFault::pdo_timeout || fault == JointFault::bus_off ||
-         fault == JointFault::drive_fault || fault == JointFault::target_out_of_range;
+  return fault == JointFault::boot_timeout || fault == JointFault::sdo_abort || fault == JointFault::sdo_timeout ||
+         fault == JointFault::configuration_mismatch;
 }
 
 }  // namespace
@@ -50,17 +50,24 @@ DriveChannel* Cia402Master::find(std::size_t bus, std::uint8_t node)
 void Cia402Master::fail(DriveChannel& drive, JointFault fault, std::int64_t now_ns)
 {
   drive.fault = fault;
-  if (!is_master_fault(fault)) {
-    drive.phase = DrivePhase::failed;
-    drive.phase_since_ns = now_ns;
-  }
+  drive.phase = DrivePhase::failed;
+  drive.phase_since_ns = now_ns;
+  // Only a fault reset requested after the failure retries the setup.
+  drive.fault_reset_pending = false;
 }
 
 void Cia402Master::receive(std::int64_t now_ns)
 {
   for (std::size_t bus = 0; bus < ports_.size() && bus < buses_.size(); ++bus) {
     CanFrame frame;
-    for (int i = 0; i < kMaxFramesPerReceive && ports_[bus]->receive(frame) == CanIoResult::ok; ++i) {
+    for (int i = 0; i < kMaxFramesPerReceive; ++i) {
+      const CanIoResult result = ports_[bus]->receive(frame);
+      if (result == CanIoResult::skipped) {
+        continue;  // the port read only error reports; frames may still be queued behind them
+      }
+      if (result != CanIoResult::ok) {
+        break;
+      }
       dispatch(bus, frame, now_ns);
     }
     bus_off_[bus] = ports_[bus]->status().state == CanBusState::bus_off;
@@ -117,6 +124,7 @@ void Cia402Master::dispatch(std::size_t bus, const CanFrame& frame, std::int64_t
 
 void Cia402Master::on_heartbeat(DriveChannel& drive, NmtState state, std::int64_t stamp_ns, std::size_t bus)
 {
+  const NmtState previous = drive.nmt_state;
   drive.heartbeat_seen = true;
   drive.last_heartbeat_ns = stamp_ns;
   drive.nmt_state = state;
@@ -126,14 +134,38 @@ void Cia402Master::on_heartbeat(DriveChannel& drive, NmtState state, std::int64_
     drive.phase = DrivePhase::configuring;
     drive.phase_since_ns = stamp_ns;
     drive.setup_step = 0;
+    drive.sdo_requests = 0;
     drive.sdo_pending = false;
     drive.reset_requested = false;
-    drive.syncs_sent = 0;
+    drive.synced = false;
     drive.power = PowerState::unknown;
     drive.sample_valid = false;
     if (rebooted_while_running) {
       drive.fault = JointFault::heartbeat_lost;
+    } else if (is_setup_fault(drive.fault)) {
+      // The failed setup starts over now; it fails again if its cause persists.
+      drive.fault = JointFault::none;
+      drive.sdo_abort_code = 0;
     }
+    return;
+  }
+  if (drive.phase == DrivePhase::running) {
+    if (state == NmtState::operational) {
+      if (drive.fault == JointFault::not_operational) {
+        drive.fault = JointFault::none;
+      }
+      return;
+    }
+    // Pre-operational or stopped (e.g. the CiA 301 0x1029 default reaction to a bus-off or a SYNC
+    // loss): its PDOs have stopped. Start it again; one NMT start per such heartbeat bounds the
+    // rate. A heartbeat sent just before the drive took our first NMT start also reads
+    // pre-operational, so only a drive that had reported operational has dropped out. Its missing
+    // PDOs are a consequence (pdo_timeout); a fault with another cause stays reported.
+    if (previous == NmtState::operational &&
+        (drive.fault == JointFault::none || drive.fault == JointFault::pdo_timeout)) {
+      drive.fault = JointFault::not_operational;
+    }
+    send(bus, encode_nmt(NmtCommand::start, drive.config.node_id));
     return;
   }
   if (drive.phase == DrivePhase::waiting_for_boot && !drive.reset_requested) {
@@ -162,6 +194,7 @@ void Cia402Master::on_sdo(DriveChannel& drive, const CanFrame& frame, std::int64
     return;  // a stale answer to an earlier request
   }
   drive.sdo_pending = false;
+  drive.sdo_requests = 0;
   if (response.kind == SdoKind::abort) {
     drive.sdo_abort_code = response.abort_code;
     fail(drive, JointFault::sdo_abort, now_ns);
@@ -194,7 +227,7 @@ void Cia402Master::supervise(DriveChannel& drive, std::int64_t now_ns)
   if (now_ns - drive.last_heartbeat_ns > timing_.heartbeat_timeout_ns) {
     drive.fault = JointFault::heartbeat_lost;
   }
-  if (drive.syncs_sent > 0) {
+  if (drive.synced) {
     const bool complete = drive.parts_this_cycle == tpdo_part::kAll;
     const std::uint8_t expected = tpdos_per_cycle(buses_[drive.config.bus].layout());
     if (drive.frames_this_cycle > expected) {
@@ -251,10 +284,16 @@ void Cia402Master::transmit_setup(DriveChannel& drive, std::int64_t now_ns)
     return;
   }
   if (drive.sdo_pending) {
-    if (now_ns - drive.sdo_sent_ns > timing_.sdo_timeout_ns) {
-      fail(drive, JointFault::sdo_timeout, now_ns);
+    if (now_ns - drive.sdo_sent_ns <= timing_.sdo_timeout_ns) {
+      return;
     }
-    return;
+    if (drive.sdo_requests >= timing_.sdo_attempts) {
+      fail(drive, JointFault::sdo_timeout, now_ns);
+      return;
+    }
+    // The request or its answer was lost: ask again. A step writes or reads one fixed value, so
+    // a drive that did take the first request takes the repeat the same way.
+    drive.sdo_pending = false;
   }
   if (drive.setup_step >= count) {
     if (send(bus, encode_nmt(NmtCommand::start, drive.config.node_id))) {
@@ -273,19 +312,25 @@ void Cia402Master::transmit_setup(DriveChannel& drive, std::int64_t now_ns)
   if (send(bus, frame)) {
     drive.sdo_pending = true;
     drive.sdo_sent_ns = now_ns;
+    ++drive.sdo_requests;
   }
 }
 
 void Cia402Master::transmit_rpdo(DriveChannel& drive)
 {
-  const bool have_sample = drive.syncs_sent > 0 && drive.power != PowerState::unknown;
+  const bool target_given = drive.target_given;
+  drive.target_given = false;
+  if (drive.power == PowerState::unknown) {
+    // No statusword yet. A drive an earlier run left in operation enabled would take any
+    // controlword but 0x0F as a command out of it, and a target of 0 as a demand to move there:
+    // send nothing until its state and position are known. The SYNC alone makes it send its TPDOs.
+    return;
+  }
   const PowerGoal goal = drive.fault == JointFault::none || drive.fault == JointFault::drive_fault
                              ? goal_
                              : PowerGoal::quick_stop;
-  drive.rpdo.controlword =
-      have_sample ? next_controlword(drive.power, goal, drive.fault_reset_pending, drive.rpdo.controlword)
-                  : controlword::kDisableVoltage;
-  if (drive.power == PowerState::operation_enabled && drive.target_given) {
+  drive.rpdo.controlword = next_controlword(drive.power, goal, drive.fault_reset_pending, drive.rpdo.controlword);
+  if (drive.power == PowerState::operation_enabled && target_given) {
     drive.rpdo.target_position = drive.target_position;
     drive.rpdo.velocity_offset = drive.target_velocity;
   } else {
@@ -293,7 +338,6 @@ void Cia402Master::transmit_rpdo(DriveChannel& drive)
     drive.rpdo.target_position = drive.tpdo.position_actual;
     drive.rpdo.velocity_offset = 0;
   }
-  drive.target_given = false;
   send(drive.config.bus, encode_rpdo(buses_[drive.config.bus].layout(), drive.config.node_id, drive.rpdo));
 }
 
@@ -321,6 +365,13 @@ void Cia402Master::transmit(std::int64_t now_ns)
       sync_needed[bus] = true;
       break;
     case DrivePhase::failed:
+      if (drive.fault_reset_pending && send(bus, encode_nmt(NmtCommand::reset_node, drive.config.node_id))) {
+        // Setup starts over at the boot-up, which clears the setup fault.
+        drive.fault_reset_pending = false;
+        drive.phase = DrivePhase::waiting_for_boot;
+        drive.phase_since_ns = now_ns;
+        drive.boot_attempts = 0;
+      }
       break;
     }
   }
@@ -330,7 +381,7 @@ void Cia402Master::transmit(std::int64_t now_ns)
     if (sync_needed[bus] && send(bus, encode_sync())) {
       for (DriveChannel& drive : drives_) {
         if (drive.config.bus == bus && drive.phase == DrivePhase::running) {
-          ++drive.syncs_sent;
+          drive.synced = true;
         }
       }
     }

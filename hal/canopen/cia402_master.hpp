@@ -2,7 +2,8 @@
 // CiA 402 master over one or more CAN ports: waits for each drive's NMT boot-up (NMT reset node
 // after a timeout), configures it over expedited SDO (setup_sequence.hpp), starts it (NMT start),
 // then per cycle sends one RPDO per drive and a SYNC per bus, decodes TPDOs, walks the power state
-// machine to the requested goal, and supervises heartbeats, EMCYs, missing PDOs and bus-off.
+// machine to the requested goal, and supervises heartbeats (and the NMT state they report), EMCYs,
+// missing PDOs and bus-off.
 //
 // Capacity-erased: per-drive state lives in DriveChannel storage the caller owns (see
 // CanopenJointInterface<N>), so the master itself never allocates. Not thread-safe: receive()
@@ -32,6 +33,7 @@ struct DriveChannel {
   bool reset_requested = false;  // NMT reset communication sent for a drive that was already up
 
   std::size_t setup_step = 0;
+  std::uint8_t sdo_requests = 0;  // sent for this setup step (CycleTiming::sdo_attempts at most)
   bool sdo_pending = false;
   std::int64_t sdo_sent_ns = 0;
 
@@ -43,7 +45,7 @@ struct DriveChannel {
   PowerState power = PowerState::unknown;
   std::uint8_t parts_this_cycle = 0;
   std::uint8_t frames_this_cycle = 0;
-  std::uint32_t syncs_sent = 0;
+  bool synced = false;  // a SYNC went out since the drive started running: a sample is due
   std::int64_t sample_stamp_ns = 0;
   bool sample_valid = false;
   std::uint8_t consecutive_misses = 0;
@@ -78,6 +80,7 @@ public:
   // Sends this cycle's NMT/SDO setup traffic, RPDOs and SYNCs.
   void transmit(std::int64_t now_ns);
 
+  // fault_reset also retries a failed drive's setup: NMT reset node, then boot-up and setup again.
   void request(JointRequest request);
   // Target in drive increments; used only while the drive is operation enabled.
   void set_target(std::size_t drive, std::int32_t position, std::int32_t velocity);
@@ -97,6 +100,7 @@ private:
   void transmit_setup(DriveChannel& drive, std::int64_t now_ns);
   void transmit_rpdo(DriveChannel& drive);
   bool send(std::size_t bus, const CanFrame& frame);
+  // A setup fault: the drive stays in phase failed until its next boot-up or a fault reset.
   void fail(DriveChannel& drive, JointFault fault, std::int64_t now_ns);
   DriveChannel* find(std::size_t bus, std::uint8_t node);
 

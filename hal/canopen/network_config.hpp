@@ -29,6 +29,7 @@ struct CycleTiming {
   std::uint16_t heartbeat_period_ms = 10;      // written to each drive's 0x1017
   std::int64_t heartbeat_timeout_ns = 25'000'000;  // consumer: > 2 producer periods
   std::int64_t sdo_timeout_ns = 20'000'000;
+  std::uint8_t sdo_attempts = 3;               // requests per setup step before sdo_timeout
   std::int64_t boot_timeout_ns = 500'000'000;  // per attempt; NMT reset node after each
   std::uint8_t boot_attempts = 3;
   std::uint8_t pdo_miss_limit = 3;             // consecutive cycles without TPDO -> fault

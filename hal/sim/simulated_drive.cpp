@@ -167,7 +167,14 @@ void SimulatedDrive::poll(std::int64_t now_ns)
     boot(boot_at_ns_);
   }
   CanFrame frame;
-  while (port_.receive(frame) == CanIoResult::ok) {
+  while (true) {
+    const CanIoResult result = port_.receive(frame);
+    if (result == CanIoResult::skipped) {
+      continue;  // only error reports this call; frames may be queued behind them
+    }
+    if (result != CanIoResult::ok) {
+      break;
+    }
     step_mechanics(frame.timestamp_ns);
     if (booted_) {
       handle(frame, frame.timestamp_ns);

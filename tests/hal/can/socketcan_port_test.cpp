@@ -9,10 +9,12 @@
 #include <gtest/gtest.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <sys/socket.h>
+#include <thread>
 #include <unistd.h>
 
 namespace pkc::hal {
@@ -82,9 +84,12 @@ TEST_F(SocketCanSeam, ReceivesAClassicFrameWithAKernelTimestamp)
   f.data[2] = 0xFF;
   const std::int64_t before = realtime_now_ns();
   bus_writes(f);
+  // The wait tells the kernel's stamp (taken when the datagram is queued) from the stamp
+  // receive() falls back to without one (taken when it reads).
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const std::int64_t before_receive = realtime_now_ns();
   CanFrame received;
   ASSERT_EQ(port.receive(received), CanIoResult::ok);
-  const std::int64_t after = realtime_now_ns();
   EXPECT_EQ(received.id, 0x181U);
   EXPECT_FALSE(received.extended);
   EXPECT_FALSE(received.remote);
@@ -92,9 +97,9 @@ TEST_F(SocketCanSeam, ReceivesAClassicFrameWithAKernelTimestamp)
   ASSERT_EQ(received.length, 3);
   EXPECT_EQ(received.data[0], 0x37);
   EXPECT_EQ(received.data[2], 0xFF);
-  // SO_TIMESTAMPNS stamps on CLOCK_REALTIME when the datagram is queued: between the two reads.
+  // SO_TIMESTAMPNS stamps on CLOCK_REALTIME when the datagram is queued: before the wait.
   EXPECT_GE(received.timestamp_ns, before);
-  EXPECT_LE(received.timestamp_ns, after);
+  EXPECT_LE(received.timestamp_ns, before_receive);
   EXPECT_EQ(port.status().rx_frames, 1U);
 }
 
@@ -303,6 +308,26 @@ TEST_F(SocketCanSeam, AFrameBehindErrorFramesIsReceivedInTheSameCall)
   ASSERT_EQ(port.receive(received), CanIoResult::ok);
   EXPECT_EQ(received.id, 0x281U);
   EXPECT_EQ(port.status().state, CanBusState::error_warning);
+}
+
+// One receive() reads at most 64 records; a burst of error reports longer than that must not
+// read as an empty queue (would_block), or the data frames behind it wait for the next cycle.
+TEST_F(SocketCanSeam, AFrameBehindMoreErrorFramesThanOneCallReadsIsNotHidden)
+{
+  SocketCanPort port(port_fd(), {});
+  constexpr int kErrorFrames = 100;
+  for (int i = 0; i < kErrorFrames; ++i) {
+    bus_writes(error_frame(CAN_ERR_CRTL, CAN_ERR_CRTL_TX_WARNING));
+  }
+  can_frame f{};
+  f.can_id = 0x181;
+  bus_writes(f);
+  CanFrame received;
+  EXPECT_EQ(port.receive(received), CanIoResult::skipped);  // 64 error reports
+  ASSERT_EQ(port.receive(received), CanIoResult::ok);       // 36 more, then the frame
+  EXPECT_EQ(received.id, 0x181U);
+  EXPECT_EQ(port.status().error_frames, static_cast<std::uint32_t>(kErrorFrames));
+  EXPECT_EQ(port.receive(received), CanIoResult::would_block);
 }
 
 TEST_F(SocketCanSeam, CountsEagainWhenTheTransmitQueueIsFullAndRecovers)

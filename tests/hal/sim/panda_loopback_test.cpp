@@ -5,6 +5,7 @@
 #include "hal/canopen/canopen_joint_interface.hpp"
 #include "hal/canopen/cob_id.hpp"
 #include "hal/canopen/emcy.hpp"
+#include "hal/canopen/nmt.hpp"
 #include "hal/canopen/object_index.hpp"
 #include "hal/canopen/panda_network.hpp"
 #include "hal/canopen/sdo.hpp"
@@ -13,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -35,31 +37,48 @@ constexpr std::array<double, kPandaJoints> kComfort = {0.0, -std::numbers::pi / 
 using Customize = std::function<void(std::size_t, sim::SimulatedDriveConfig&)>;
 
 // Sits between the master and its loopback port: stamps received frames on another clock (as
-// SocketCAN stamps on CLOCK_REALTIME while the executive counts monotonic time) and delivers
-// injected frames first.
+// SocketCAN stamps on CLOCK_REALTIME while the executive counts monotonic time), delivers
+// injected frames once the bus's are read (the last word of a cycle, after its TPDOs), reports
+// records skipped as SocketCAN does behind a burst of error frames, and records what the master
+// sends when asked to.
 class MasterSidePort final : public CanPort {
 public:
   MasterSidePort(CanPort& port, std::int64_t clock_offset_ns) : port_(&port), clock_offset_ns_(clock_offset_ns) {}
-  CanIoResult send(const CanFrame& frame) override { return port_->send(frame); }
+  CanIoResult send(const CanFrame& frame) override
+  {
+    if (record_sent) {
+      sent.push_back(frame);
+    }
+    return port_->send(frame);
+  }
   CanIoResult receive(CanFrame& frame) override
   {
-    if (!injected_.empty()) {
+    if (skips_ > 0) {
+      --skips_;
+      return CanIoResult::skipped;
+    }
+    const CanIoResult result = port_->receive(frame);
+    if (result == CanIoResult::would_block && !injected_.empty()) {
       frame = injected_.front();
       injected_.erase(injected_.begin());
       return CanIoResult::ok;
     }
-    const CanIoResult result = port_->receive(frame);
     frame.timestamp_ns += clock_offset_ns_;
     return result;
   }
   [[nodiscard]] CanPortStatus status() const override { return port_->status(); }
   [[nodiscard]] bool supports_fd() const override { return port_->supports_fd(); }
   void inject(const CanFrame& frame) { injected_.push_back(frame); }
+  void skip_next(int calls) { skips_ = calls; }
+
+  bool record_sent = false;
+  std::vector<CanFrame> sent;
 
 private:
   CanPort* port_;
   std::int64_t clock_offset_ns_;
   std::vector<CanFrame> injected_;
+  int skips_ = 0;
 };
 
 // The servo side and the simulated arm, stepped together under the virtual clock.
@@ -162,6 +181,99 @@ TEST_F(PandaLoopback, BringsSevenDrivesFromPowerOnToOperationEnabled)
     ASSERT_TRUE(rig_.states[i].valid);
     // Holding at power-on pose: within one encoder increment (quantisation) of the true angle.
     EXPECT_NEAR(rig_.states[i].position, kComfort[i], canopen::kPandaJointScale.rad_per_count());
+  }
+}
+
+// One RPDO1 as the master sent it (FD layout: controlword u16, target position i32, little
+// endian), with the drive's position at that time in increments.
+struct SentRpdo {
+  std::size_t joint = 0;
+  std::uint16_t controlword = 0;
+  std::int32_t target = 0;
+  std::int32_t position = 0;
+};
+
+// One tick; returns the RPDOs the master sent in it.
+std::vector<SentRpdo> tick_and_collect_rpdos(PandaRig& rig)
+{
+  for (MasterSidePort& port : rig.ports) {
+    port.record_sent = true;
+    port.sent.clear();
+  }
+  rig.tick();
+  std::vector<SentRpdo> rpdos;
+  for (const MasterSidePort& port : rig.ports) {
+    for (const CanFrame& frame : port.sent) {
+      if ((frame.id & 0x780u) != 0x200u) {
+        continue;
+      }
+      SentRpdo rpdo;
+      rpdo.joint = (frame.id & 0x7Fu) - 1u;
+      rpdo.controlword = static_cast<std::uint16_t>(frame.data[0] | frame.data[1] << 8);
+      rpdo.target = static_cast<std::int32_t>(static_cast<std::uint32_t>(frame.data[2]) | frame.data[3] << 8 |
+                                              frame.data[4] << 16 | static_cast<std::uint32_t>(frame.data[5]) << 24);
+      EXPECT_TRUE(canopen::kPandaJointScale.position_to_counts(rig.network.drive(rpdo.joint).position(), rpdo.position));
+      rpdos.push_back(rpdo);
+    }
+  }
+  return rpdos;
+}
+
+// A servo restart (start() again) while the drives stay powered in operation enabled, every joint
+// away from 0: until a drive has reported its statusword the master sends it only SYNCs, so it
+// never sees controlword 0x0000 (disable voltage) nor a target of 0, and an enable requested with
+// the restart keeps it enabled where it is.
+TEST(PandaLoopbackRestart, DrivesLeftEnabledStayEnabledWhereTheyAre)
+{
+  PandaRig rig([](std::size_t, sim::SimulatedDriveConfig& config) { config.initial_position += 0.1; });
+  ASSERT_TRUE(rig.bring_up());
+  ASSERT_EQ(rig.joints.start(rig.t), canopen::BusLoadStatus::ok);
+  rig.joints.request(JointRequest::enable);
+  std::size_t rpdos = 0;
+  for (int k = 0; k < 400 && !rig.joints.ready(); ++k) {
+    for (const SentRpdo& rpdo : tick_and_collect_rpdos(rig)) {
+      ASSERT_EQ(rpdo.controlword, canopen::controlword::kEnableOperation) << "joint " << rpdo.joint << " tick " << k;
+      // The master holds the position actual it read, at most one increment from the true angle.
+      ASSERT_LE(std::abs(rpdo.target - rpdo.position), 1) << "joint " << rpdo.joint << " tick " << k;
+      ++rpdos;
+    }
+    for (std::size_t i = 0; i < kPandaJoints; ++i) {
+      ASSERT_EQ(rig.network.drive(i).power_state(), canopen::PowerState::operation_enabled)
+          << "joint " << i << " tick " << k;
+    }
+  }
+  EXPECT_TRUE(rig.joints.ready());
+  EXPECT_GT(rpdos, 0u);
+}
+
+// Without an enable request the goal after start() is switched off. next_controlword takes a
+// drive found in operation enabled out of it with Shutdown (0x06, CiA 402 transition 8, where the
+// drive's shutdown option code 0x605B may ramp it down first), never with disable voltage (0x00,
+// transition 9: power off at once), and only once it has read the drive's state; disable voltage
+// then takes it on from ready to switch on to switch on disabled.
+TEST(PandaLoopbackRestart, WithoutAnEnableRequestDrivesLeftEnabledAreShutDown)
+{
+  PandaRig rig([](std::size_t, sim::SimulatedDriveConfig& config) { config.initial_position += 0.1; });
+  ASSERT_TRUE(rig.bring_up());
+  ASSERT_EQ(rig.joints.start(rig.t), canopen::BusLoadStatus::ok);
+  std::array<bool, kPandaJoints> seen{};
+  std::size_t joints_seen = 0;
+  for (int k = 0; k < 400 && joints_seen < kPandaJoints; ++k) {
+    for (const SentRpdo& rpdo : tick_and_collect_rpdos(rig)) {
+      if (!seen[rpdo.joint]) {
+        EXPECT_EQ(rpdo.controlword, canopen::controlword::kShutdown) << "joint " << rpdo.joint;
+        EXPECT_LE(std::abs(rpdo.target - rpdo.position), 1) << "joint " << rpdo.joint;
+        seen[rpdo.joint] = true;
+        ++joints_seen;
+      }
+    }
+  }
+  EXPECT_EQ(joints_seen, kPandaJoints);
+  for (int k = 0; k < 3; ++k) {
+    rig.tick();
+  }
+  for (std::size_t i = 0; i < kPandaJoints; ++i) {
+    EXPECT_EQ(rig.network.drive(i).power_state(), canopen::PowerState::switch_on_disabled) << "joint " << i;
   }
 }
 
@@ -336,8 +448,11 @@ TEST(PandaLoopbackPortClock, HeartbeatLossIsDetectedWhenThePortStampsOnAnotherCl
   EXPECT_LE(ticks, 27);
 }
 
-// CAN_ERR_CRTL | CAN_ERR_BUSERROR (0x084, linux/can/error.h) is node 4's EMCY COB-ID, and 0x284 its
-// TPDO2's: an error frame on the bus must neither fault joint 4 nor overwrite its sample.
+// CAN_ERR_CRTL | CAN_ERR_BUSERROR (0x084, linux/can/error.h) is node 4's EMCY COB-ID, and
+// CAN_ERR_RESTARTED | CAN_ERR_BUSERROR | CAN_ERR_CRTL (0x184) its TPDO1's: an error frame must
+// neither fault joint 4 nor overwrite its sample, even one shaped like this bus's FD TPDOs. The
+// error frames arrive after the cycle's TPDOs, so a decoded one would be the sample read in this
+// very tick.
 TEST_F(PandaLoopback, ErrorFramesAreNotTakenForEmcyOrPdo)
 {
   ASSERT_TRUE(rig_.bring_up());
@@ -345,18 +460,59 @@ TEST_F(PandaLoopback, ErrorFramesAreNotTakenForEmcyOrPdo)
   error.error = true;
   error.id = 0x084;
   error.length = 8;
-  error.data = {0x00, 0x04, 0x00, 0x00, 0x00, 0x00, 0x10, 0x20};
+  error.data = {0x00, 0x04, 0x00, 0x00, 0x00, 0x00, 0x10, 0x20};  // as EMCY: code 0x0400
   rig_.ports[0].inject(error);
-  error.id = 0x284;
-  error.data = {0xFF, 0xFF, 0xFF, 0x7F, 0x00, 0x00, 0x00, 0x00};
+  error.id = 0x184;
+  error.fd = true;
+  error.length = 12;
+  // As TPDO1: statusword Fault, position actual and velocity actual INT32_MAX (128 rad, rad/s).
+  error.data = {0x08, 0x00, 0xFF, 0xFF, 0xFF, 0x7F, 0xFF, 0xFF, 0xFF, 0x7F, 0x00, 0x00};
   rig_.ports[0].inject(error);
-  for (int k = 0; k < 5; ++k) {
-    rig_.tick();
-  }
+  rig_.tick();
   EXPECT_EQ(rig_.joints.health(3).fault, JointFault::none);
   EXPECT_EQ(rig_.joints.health(3).emcy_code, canopen::emcy_code::kNoError);
+  EXPECT_EQ(rig_.joints.health(3).power, DrivePower::enabled);
+  ASSERT_TRUE(rig_.states[3].valid);
+  EXPECT_NEAR(rig_.states[3].position, kComfort[3], canopen::kPandaJointScale.rad_per_count());
   EXPECT_LT(std::abs(rig_.states[3].velocity), 1e-3);
   EXPECT_TRUE(rig_.joints.ready());
+}
+
+// SocketCAN returns skipped when one receive() spent its bound on error reports: frames queued
+// behind them belong to this cycle.
+TEST_F(PandaLoopback, FramesBehindSkippedRecordsAreReadInTheSameCycle)
+{
+  ASSERT_TRUE(rig_.bring_up());
+  rig_.ports[0].skip_next(3);
+  rig_.tick();
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_TRUE(rig_.states[i].valid) << "joint " << i;
+  }
+  EXPECT_EQ(rig_.joints.health(0).missed_samples, 0u);
+}
+
+// Node 3 leaves NMT operational (here by an NMT enter pre-operational; a real drive does it
+// itself after a bus-off or SYNC loss, CiA 301 0x1029): its PDOs stop, its next heartbeat reads
+// pre-operational. The master reports it, starts it again with one NMT start, and the fault clears
+// at the heartbeat that reads operational.
+TEST_F(PandaLoopback, ADriveThatLeavesOperationalIsStartedAgain)
+{
+  ASSERT_TRUE(rig_.bring_up());
+  for (int k = 0; k < 20; ++k) {
+    rig_.tick();  // heartbeats from operational drives
+  }
+  ASSERT_EQ(rig_.ports[0].send(canopen::encode_nmt(canopen::NmtCommand::enter_pre_operational, 3)), CanIoResult::ok);
+  rig_.ports[0].record_sent = true;
+  // The drive's next heartbeat is at most one 10 ms period away.
+  ASSERT_GE(rig_.tick_until([this] { return rig_.joints.health(2).fault == JointFault::not_operational; }, 12), 0);
+  EXPECT_EQ(rig_.joints.health(1).fault, JointFault::none);
+  ASSERT_GE(rig_.tick_until([this] { return rig_.joints.health(2).fault == JointFault::none; }, 12), 0);
+  EXPECT_EQ(rig_.network.drive(2).nmt_state(), canopen::NmtState::operational);
+  // Quick stop was commanded while the fault lasted; enable takes the drive back up.
+  ASSERT_GE(rig_.tick_until([this] { return rig_.joints.ready(); }, 20), 0);
+  const CanFrame start = canopen::encode_nmt(canopen::NmtCommand::start, 3);
+  const auto starts = std::count(rig_.ports[0].sent.begin(), rig_.ports[0].sent.end(), start);
+  EXPECT_EQ(starts, 1);  // one pre-operational heartbeat, one NMT start
 }
 
 TEST_F(PandaLoopback, QuickStopBringsDrivesToRestAndDisabled)
@@ -410,6 +566,51 @@ TEST(PandaLoopbackDeterminism, RunsAreBitExactRepeatable)
   }
 }
 
+TEST_F(PandaLoopback, OneLostSdoAnswerIsAskedForAgain)
+{
+  // Node 3's sixth SDO answer is lost on the bus.
+  rig_.network.bus(0).inject(sim::FrameFault{canopen::sdo_response_cob_id(3), 5, 1, sim::FrameFaultAction::drop, 0});
+  ASSERT_EQ(rig_.joints.start(0), canopen::BusLoadStatus::ok);
+  rig_.joints.request(JointRequest::enable);
+  ASSERT_GE(rig_.tick_until([this] { return rig_.joints.ready(); }, 400), 0)
+      << "joint 3 fault " << static_cast<int>(rig_.joints.health(2).fault);
+  EXPECT_EQ(rig_.network.bus(0).statistics().dropped, 1u);
+}
+
+// Node 3 answers none of the sdo_attempts requests of one setup step: sdo_timeout.
+void fail_joint_3_setup(PandaRig& rig)
+{
+  rig.network.bus(0).inject(sim::FrameFault{canopen::sdo_response_cob_id(3), 5, canopen::kPandaTiming.sdo_attempts,
+                                            sim::FrameFaultAction::drop, 0});
+  ASSERT_EQ(rig.joints.start(0), canopen::BusLoadStatus::ok);
+  rig.joints.request(JointRequest::enable);
+  ASSERT_GE(rig.tick_until([&rig] { return rig.joints.health(2).fault == JointFault::sdo_timeout; }, 200), 0);
+  for (int k = 0; k < 50; ++k) {
+    rig.tick();
+  }
+  EXPECT_EQ(rig.joints.health(2).fault, JointFault::sdo_timeout);  // latched until reset or boot-up
+  EXPECT_EQ(rig.joints.health(2).power, DrivePower::off);
+  EXPECT_EQ(rig.joints.health(1).power, DrivePower::enabled);
+}
+
+TEST_F(PandaLoopback, AFailedSetupIsRetriedAfterAFaultReset)
+{
+  fail_joint_3_setup(rig_);
+  rig_.joints.request(JointRequest::fault_reset);
+  ASSERT_GE(rig_.tick_until([this] { return rig_.joints.ready(); }, 400), 0);
+  EXPECT_EQ(rig_.joints.health(2).fault, JointFault::none);
+  EXPECT_EQ(rig_.network.drive(2).power_state(), canopen::PowerState::operation_enabled);
+}
+
+TEST_F(PandaLoopback, ABootUpRestartsAFailedSetup)
+{
+  fail_joint_3_setup(rig_);
+  // The drive resets (here by an NMT reset node from another node; or a power cycle) and boots.
+  ASSERT_EQ(rig_.ports[0].send(canopen::encode_nmt(canopen::NmtCommand::reset_node, 3)), CanIoResult::ok);
+  ASSERT_GE(rig_.tick_until([this] { return rig_.joints.ready(); }, 400), 0);
+  EXPECT_EQ(rig_.joints.health(2).fault, JointFault::none);
+}
+
 class PandaLoopbackWithoutInterpolationPeriod : public PandaLoopback {
 protected:
   PandaLoopbackWithoutInterpolationPeriod()
@@ -429,6 +630,18 @@ TEST_F(PandaLoopbackWithoutInterpolationPeriod, SdoAbortIsReportedWithItsCode)
   EXPECT_EQ(rig_.joints.health(2).sdo_abort_code, canopen::sdo_abort::kObjectDoesNotExist);
   EXPECT_EQ(rig_.joints.health(2).power, DrivePower::off);
   EXPECT_EQ(rig_.joints.health(1).fault, JointFault::none);
+}
+
+TEST_F(PandaLoopbackWithoutInterpolationPeriod, AFaultResetRetriesTheSetupWhichFailsAgainWhileTheCausePersists)
+{
+  ASSERT_EQ(rig_.joints.start(0), canopen::BusLoadStatus::ok);
+  ASSERT_GE(rig_.tick_until([this] { return rig_.joints.health(2).fault == JointFault::sdo_abort; }, 200), 0);
+  rig_.joints.request(JointRequest::fault_reset);
+  // The boot-up after the NMT reset node clears the fault and setup starts over...
+  ASSERT_GE(rig_.tick_until([this] { return rig_.joints.health(2).fault == JointFault::none; }, 50), 0);
+  // ...up to the same abort.
+  ASSERT_GE(rig_.tick_until([this] { return rig_.joints.health(2).fault == JointFault::sdo_abort; }, 200), 0);
+  EXPECT_EQ(rig_.joints.health(2).sdo_abort_code, canopen::sdo_abort::kObjectDoesNotExist);
 }
 
 }  // namespace
