@@ -9,6 +9,7 @@
 #include "control/pkc/predictive_controller.hpp"
 #include "control/pkc/receding_horizon.hpp"
 #include "control/pkc/weighted_objective.hpp"
+#include "control/scenarios/panda_manipulability.hpp"
 #include "tests/control/random_configuration.hpp"
 
 #include <gtest/gtest.h>
@@ -111,13 +112,9 @@ struct PlanarRun {
 template <ControlCoordinates Coordinates>
 PlanarRun run_planar_mpc()
 {
-  PredictiveControllerSettings s;
-  s.initial_guess = InitialGuess::shifted_previous;
+  // The B3 controller's SQP tolerances and iteration limit; the ASC gain of this cost's scale.
+  PredictiveControllerSettings s = scenarios::panda_manipulability::controller_settings(InitialGuess::shifted_previous);
   s.asc_gain = 1.0;
-  s.sqp.max_iterations = 50;
-  s.sqp.stationarity_tolerance = 1e-6;
-  s.sqp.complementarity_tolerance = 1e-6;
-  s.sqp.feasibility_tolerance = 1e-8;
   auto controller = std::make_unique<PlanarController<Coordinates>>(planar, kCost, PkcSettings{}, s);
   const Vec4 q0(0.3, 1.0, -0.9, 0.8);
   Motion motion(planar, kCost, PkcSettings{}, q0, 1e-3);
