@@ -1,13 +1,9 @@
-// Explicit instantiations of the PKC for the configurations the project runs, so the core rules
-// (no exceptions, no RTTI, -Werror, no heap symbols on Cortex-M7) are checked on the MPC itself:
-// the Panda's B3 controller with the in-house SQP (joint-space controls and nullspace coordinates),
-// planar4 shooting on both IK levels, and planar4's MPC in its two-dimensional nullspace (whose
-// basis alignment takes an SVD).
+// Explicit instantiations of the Panda's PKC, so the core rules (no exceptions, no RTTI, -Werror,
+// no heap symbols on Cortex-M7) are checked on the MPC itself: the B3 controller with the in-house
+// SQP, with joint-space controls and in nullspace coordinates (planar4's: instantiations_planar4.cpp).
 
 #include "control/models/panda.hpp"
-#include "control/models/planar4.hpp"
 #include "control/pkc/predictive_controller.hpp"
-#include "control/pkc/shooting_problem.hpp"
 #include "control/pkc/weighted_objective.hpp"
 
 namespace pkc {
@@ -16,11 +12,5 @@ template class PredictiveController<models::Panda, 15, IkLevel::velocity, LimitR
                                     WeightedObjective<7, 6, 6>>;
 template class PredictiveController<models::Panda, 15, IkLevel::velocity, LimitRows{true, true, false},
                                     WeightedObjective<7, 6, 6>, ControlCoordinates::nullspace_basis>;
-template class PredictiveController<models::Planar4, 11, IkLevel::velocity, LimitRows{true, true, false},
-                                    WeightedObjective<4, 2, 4>, ControlCoordinates::nullspace_basis>;
-template class ShootingProblem<models::Planar4, 11, IkLevel::acceleration, LimitRows{true, true, true}, true,
-                               WeightedObjective<4, 2, 4>>;
-template class optim::SqpSolver<ShootingProblem<models::Planar4, 11, IkLevel::acceleration,
-                                                LimitRows{true, true, true}, true, WeightedObjective<4, 2, 4>>>;
 
 }  // namespace pkc
