@@ -80,7 +80,7 @@ private:
     if ((t - t0_ns_ - spec.offset_ns) % spec.period_ns == 0) {
       ++releases_;
       const MpcRelease release = mpc_->release(t);
-      if (release == MpcRelease::aborted_and_started) {
+      if (aborted_a_job(release)) {
         stats_.mpc_cycle.record(job_time_ns_);  // the aborted job, release to abort
       }
       if (release != MpcRelease::skipped_busy) {

@@ -172,7 +172,7 @@ private:
         sleep_until(monotonic_ns() + kSnapshotPollNs);
       }
       const MpcRelease outcome = mpc_->release(time_base_ns_ + release);
-      if (outcome == MpcRelease::aborted_and_started) {
+      if (aborted_a_job(outcome)) {
         mpc_cycle_.record(job_time);  // the aborted job, release to abort
       }
       if (outcome != MpcRelease::skipped_busy) {

@@ -82,7 +82,7 @@ public:
       // A stopped servo has dropped its plans: after a restart it follows none of them.
       last_ = Plan{};
       previous_ = Plan{};
-      return MpcRelease::servo_stopped;
+      return outcome == MpcRelease::aborted_and_started ? MpcRelease::aborted_servo_stopped : MpcRelease::servo_stopped;
     }
     predicted_ = s.command;
     predicted_t_ns_ = s.t_ns;

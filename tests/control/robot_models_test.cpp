@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <limits>
 #include <numbers>
 
@@ -14,30 +15,47 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 
+// Every number of the spec's tables, transcribed here independently of control/models/.
 TEST(PandaModel, MatchesTheSpecTable)
 {
   constexpr auto m = models::panda();
-  EXPECT_DOUBLE_EQ(m.joints[0].d, 0.333);
-  EXPECT_DOUBLE_EQ(m.joints[1].alpha, -pi / 2);
-  EXPECT_DOUBLE_EQ(m.joints[2].d, 0.316);
-  EXPECT_DOUBLE_EQ(m.joints[3].a, 0.0825);
-  EXPECT_DOUBLE_EQ(m.joints[4].a, -0.0825);
-  EXPECT_DOUBLE_EQ(m.joints[4].d, 0.384);
-  EXPECT_DOUBLE_EQ(m.joints[6].a, 0.088);
-  EXPECT_DOUBLE_EQ(m.flange.d, 0.107);
-  EXPECT_DOUBLE_EQ(m.q_max[3], -0.0698);
-  EXPECT_DOUBLE_EQ(m.q_min[5], -0.0175);
-  EXPECT_DOUBLE_EQ(m.q_max[5], 3.7525);
-  EXPECT_DOUBLE_EQ(m.qd_max[4], 2.61);
-  EXPECT_DOUBLE_EQ(m.qdd_max[1], 7.5);
-  EXPECT_DOUBLE_EQ(m.qddd_max[0], 7500.0);
-  EXPECT_DOUBLE_EQ(m.qddd_max[1], 3750.0);
-  EXPECT_DOUBLE_EQ(m.qddd_max[6], 10000.0);
-  EXPECT_DOUBLE_EQ(m.q_comfort[3], -3 * pi / 4);
-  EXPECT_EQ(m.capsules[4].from_frame, 5);
-  EXPECT_EQ(m.capsules[4].to_frame, 7);
-  EXPECT_EQ(m.capsules[5].to_frame, 8);
-  EXPECT_DOUBLE_EQ(m.capsules[0].radius, 0.09);
+  const std::array<std::array<double, 3>, 7> dh = {{{0.0, 0.333, 0.0},
+                                                    {0.0, 0.0, -pi / 2},
+                                                    {0.0, 0.316, pi / 2},
+                                                    {0.0825, 0.0, pi / 2},
+                                                    {-0.0825, 0.384, -pi / 2},
+                                                    {0.0, 0.0, pi / 2},
+                                                    {0.088, 0.0, pi / 2}}};
+  const std::array<double, 7> q_min = {-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973};
+  const std::array<double, 7> q_max = {2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
+  const std::array<double, 7> qd_max = {2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100};
+  const std::array<double, 7> qdd_max = {15, 7.5, 10, 12.5, 15, 20, 20};
+  const std::array<double, 7> qddd_max = {7500, 3750, 5000, 6250, 7500, 10000, 10000};
+  const std::array<double, 7> q_comfort = {0, -pi / 4, 0, -3 * pi / 4, 0, pi / 2, pi / 4};
+  for (std::size_t i = 0; i < 7; ++i) {
+    EXPECT_EQ(m.joints[i].a, dh[i][0]) << "frame " << i + 1;
+    EXPECT_EQ(m.joints[i].d, dh[i][1]) << "frame " << i + 1;
+    EXPECT_EQ(m.joints[i].alpha, dh[i][2]) << "frame " << i + 1;
+    EXPECT_EQ(m.joints[i].theta, 0.0) << "frame " << i + 1;
+    EXPECT_EQ(m.q_min[i], q_min[i]) << "joint " << i + 1;
+    EXPECT_EQ(m.q_max[i], q_max[i]) << "joint " << i + 1;
+    EXPECT_EQ(m.qd_max[i], qd_max[i]) << "joint " << i + 1;
+    EXPECT_EQ(m.qdd_max[i], qdd_max[i]) << "joint " << i + 1;
+    EXPECT_EQ(m.qddd_max[i], qddd_max[i]) << "joint " << i + 1;
+    EXPECT_EQ(m.q_comfort[i], q_comfort[i]) << "joint " << i + 1;
+  }
+  EXPECT_EQ(m.flange.a, 0.0);
+  EXPECT_EQ(m.flange.d, 0.107);
+  EXPECT_EQ(m.flange.alpha, 0.0);
+  EXPECT_EQ(m.flange.theta, 0.0);
+  // Capsules between frame origins O_i (O_0 the base, O_F = frame 8, the flange) and their radii.
+  const std::array<LinkCapsule, 6> capsules = {{{0, 1, 0.09}, {2, 3, 0.08}, {3, 4, 0.07}, {4, 5, 0.07},
+                                                {5, 7, 0.06}, {7, 8, 0.06}}};
+  for (std::size_t c = 0; c < 6; ++c) {
+    EXPECT_EQ(m.capsules[c].from_frame, capsules[c].from_frame) << "capsule " << c;
+    EXPECT_EQ(m.capsules[c].to_frame, capsules[c].to_frame) << "capsule " << c;
+    EXPECT_EQ(m.capsules[c].radius, capsules[c].radius) << "capsule " << c;
+  }
 }
 
 TEST(PandaModel, LimitsAreAsymmetricForJointsFourAndSix)
@@ -79,13 +97,29 @@ TEST(PandaModel, ZeroConfigurationStacksTheLinksAlongZ)
 TEST(Planar4Model, MatchesTheSpecTable)
 {
   constexpr auto m = models::planar4();
-  EXPECT_DOUBLE_EQ(m.joints[1].a + m.joints[2].a + m.joints[3].a + m.flange.a, 1.30);
-  EXPECT_DOUBLE_EQ(m.q_max[2], 2.967);
-  EXPECT_DOUBLE_EQ(m.qd_max[0], 2.0);
-  EXPECT_DOUBLE_EQ(m.qdd_max[3], 10.0);
-  EXPECT_EQ(m.qddd_max[3], std::numeric_limits<double>::infinity());  // the spec gives no jerk limit
-  EXPECT_DOUBLE_EQ(m.q_comfort[1], 0.5);
-  EXPECT_DOUBLE_EQ(m.capsules[3].radius, 0.04);
+  // Link lengths l = [0.40, 0.35, 0.30, 0.25] as the a of the next frame (the last one the flange's).
+  const std::array<double, 4> next_a = {m.joints[1].a, m.joints[2].a, m.joints[3].a, m.flange.a};
+  const std::array<double, 4> lengths = {0.40, 0.35, 0.30, 0.25};
+  const std::array<double, 4> q_comfort = {0.0, 0.5, 0.5, 0.5};
+  EXPECT_EQ(m.joints[0].a, 0.0) << "joint 1 at the base";
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(next_a[i], lengths[i]) << "link " << i + 1;
+    EXPECT_EQ(m.joints[i].d, 0.0);
+    EXPECT_EQ(m.joints[i].alpha, 0.0) << "parallel z axes: a planar chain";
+    EXPECT_EQ(m.joints[i].theta, 0.0);
+    EXPECT_EQ(m.q_min[i], -2.967) << "joint " << i + 1;
+    EXPECT_EQ(m.q_max[i], 2.967) << "joint " << i + 1;
+    EXPECT_EQ(m.qd_max[i], 2.0) << "joint " << i + 1;
+    EXPECT_EQ(m.qdd_max[i], 10.0) << "joint " << i + 1;
+    EXPECT_EQ(m.qddd_max[i], std::numeric_limits<double>::infinity()) << "the spec gives no jerk limit";
+    EXPECT_EQ(m.q_comfort[i], q_comfort[i]) << "joint " << i + 1;
+    // One capsule per link, between consecutive joint points (frames i + 1 and i + 2).
+    EXPECT_EQ(m.capsules[i].from_frame, static_cast<int>(i) + 1);
+    EXPECT_EQ(m.capsules[i].to_frame, static_cast<int>(i) + 2);
+    EXPECT_EQ(m.capsules[i].radius, 0.04);
+  }
+  EXPECT_EQ(m.flange.d, 0.0);
+  EXPECT_EQ(m.flange.alpha, 0.0);
 }
 
 TEST(Planar4Model, ScenarioStartMatchesSpecEndEffector)

@@ -133,6 +133,19 @@ TEST(MpcOverrun, AJobStillRunningAMajorFrameAfterItsDeadlineIsAbortedAndTheNextJ
   EXPECT_EQ(rig->executive.stats().mpc_cycle.count(), 9U);  // the 8 completed jobs and the aborted one
 }
 
+// A job aborted at a release that finds the servo stopping still counts as a cycle of its own.
+TEST(MpcOverrun, AJobAbortedWhenTheServoHasStoppedIsCountedWithItsTime)
+{
+  auto rig = scripted({5, 5, test::PlannerFault::stall, 1'000}, 4);
+  rig->executive.run_frames(650);
+  rig->servo.request_stop(StopReason::overrun);
+  rig->executive.run_frames(350);
+  EXPECT_EQ(rig->servo.stop_reason(), StopReason::overrun);
+  EXPECT_EQ(first_time(rig->mpc.log(), EventKind::mpc_aborted), 700 * kMs);
+  EXPECT_EQ(rig->mpc.plans_published(), 5U);
+  EXPECT_EQ(rig->executive.stats().mpc_cycle.count(), 6U);  // the 5 completed jobs and the aborted one
+}
+
 // The Linux backend reads the clock only between slices, so a job can complete after its deadline
 // before the next release has looked: that is a miss too, and its plan (valid from a time already
 // past) is never published.
