@@ -5,10 +5,11 @@
 //
 // Damping (singularity-robust inverse, Nakamura & Hanafusa 1986): lambda^2 = lambda_max^2
 // (1 - m / m_threshold)^2 while m < m_threshold, else 0: continuous with its slope at the
-// threshold, so J#, N and their derivatives have no kink there for the optimiser to meet. With m_threshold = 0 (the default)
-// J# is the exact Moore–Penrose inverse, as in the seed. While damping is active J# J != I, so
-// the task is tracked only approximately and N is not an exact projector: that is the price of
-// bounded joint speeds at a singularity. The derivatives include the dependence of lambda^2 on q.
+// threshold, so J#, N and their derivatives have no kink there for the optimiser to meet. With
+// m_threshold = 0 (the default) J# is the exact Moore–Penrose inverse, as in the seed. While
+// damping is active J# J != I, so the task is tracked only approximately and N is not an exact
+// projector: that is the price of bounded joint speeds at a singularity. The derivatives include
+// the dependence of lambda^2 on q.
 
 #include "control/per_joint.hpp"
 #include "optim/linalg/cholesky.hpp"

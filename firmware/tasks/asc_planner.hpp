@@ -61,12 +61,20 @@ public:
   [[nodiscard]] const Plan& plan() const { return plan_; }
 
 private:
+  // The chain at q_; at a singular configuration there is no J# to follow, and the plan fails.
+  bool evaluate_at_q(Derivatives derivatives)
+  {
+    if (evaluate_chain(*model_, q_, settings_.pseudo_inverse, derivatives, eval_) == PseudoInverseStatus::singular) {
+      status_ = PlannerStatus::failed;
+      return false;
+    }
+    return true;
+  }
+
   void plan_node()
   {
     const std::int64_t t_node = plan_.start_ns + node_ * plan_.node_spacing_ns;
-    if (evaluate_chain(*model_, q_, settings_.pseudo_inverse, settings_.law.needs(), eval_) ==
-        PseudoInverseStatus::singular) {
-      status_ = PlannerStatus::failed;
+    if (!evaluate_at_q(settings_.law.needs())) {
       return;
     }
     const Eigen::Matrix<double, N, 1> u = node_ == 0 ? u_applied_ : settings_.law.control(*model_, eval_);
@@ -79,9 +87,7 @@ private:
     const std::int64_t h_ns = plan_.node_spacing_ns / settings_.substeps;
     const double h = static_cast<double>(h_ns) * 1e-9;
     for (int s = 0; s < settings_.substeps; ++s) {
-      if (s > 0 && evaluate_chain(*model_, q_, settings_.pseudo_inverse, Derivatives::none, eval_) ==
-                       PseudoInverseStatus::singular) {
-        status_ = PlannerStatus::failed;
+      if (s > 0 && !evaluate_at_q(Derivatives::none)) {
         return;
       }
       q_ += h * velocity_ik(eval_, reference_.at(t_node + s * h_ns), u, settings_.gains);  // seed eq. (1)
