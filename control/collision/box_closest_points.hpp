@@ -9,7 +9,10 @@
 // the breakpoints where a local coordinate crosses -h, 0 or +h it is either the root of a sum of
 // squares of linear functions (outside) or the maximum of three linear functions (inside).
 // The minimiser is therefore a breakpoint, the stationary point of one quadratic piece, or a
-// crossing of two linear pieces; f is evaluated exactly at all of them. When the segment pierces
+// crossing of two linear pieces; f is evaluated exactly at all of them. A segment parallel to
+// the nearest face has a whole interval of minimisers; the witness is its middle, as for parallel
+// segments, so that tilting the segment either way gives the mean of the two one-sided
+// derivatives. When the segment pierces
 // the box the result is the depth of its deepest point, which never exceeds the true
 // penetration depth (the distance to translate the box off the whole segment). That point
 // usually lies where two faces are equally deep (or on a mid-plane of the box); `normal` is then
@@ -25,6 +28,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace pkc::collision {
 
@@ -103,14 +107,20 @@ inline SignedDistance closest_points_segment_box(const Eigen::Vector3d& a0, cons
     breaks[j] = t;
   }
 
-  double best_t = 0.0;
+  // Every candidate is kept, so that a flat minimum (the segment parallel to the nearest face)
+  // can be found as an interval afterwards: t = 0, then per piece (at most 10) its end, its
+  // stationary point and three crossings.
+  double candidate_t[1 + 5 * 10];
+  double candidate_f[1 + 5 * 10];
+  int candidate_count = 0;
   double best_f = detail::box_signed_distance(p0, h);
+  candidate_t[candidate_count] = 0.0;
+  candidate_f[candidate_count++] = best_f;
   const auto consider = [&](double t) {
     const double f = detail::box_signed_distance(p0 + t * d, h);
-    if (f < best_f) {
-      best_f = f;
-      best_t = t;
-    }
+    candidate_t[candidate_count] = t;
+    candidate_f[candidate_count++] = f;
+    best_f = std::min(best_f, f);
   };
   for (int i = 1; i < break_count; ++i) {
     const double t0 = breaks[i - 1];
@@ -149,6 +159,19 @@ inline SignedDistance closest_points_segment_box(const Eigen::Vector3d& a0, cons
       }
     }
   }
+
+  // f is convex, so its minimisers form an interval.
+  const double round_off = 64.0 * std::numeric_limits<double>::epsilon() * (1.0 + p0.norm() + d.norm() + h.norm());
+  double lo = 1.0;
+  double hi = 0.0;
+  for (int i = 0; i < candidate_count; ++i) {
+    if (candidate_f[i] <= best_f + round_off) {
+      lo = std::min(lo, candidate_t[i]);
+      hi = std::max(hi, candidate_t[i]);
+    }
+  }
+  const double best_t = 0.5 * (lo + hi);
+  best_f = detail::box_signed_distance(p0 + best_t * d, h);
 
   SignedDistance r = closest_points_point_box(a0 + best_t * (a1 - a0), box);
   r.t_a = best_t;

@@ -7,7 +7,8 @@
 // volume A (n points from A to B). Where the distance is not differentiable the formula still
 // returns one element of its generalised gradient, chosen by the witness conventions:
 // coincident core witnesses (normal from witness_normal.hpp), parallel segments (middle of the
-// overlap: the mean of the one-sided derivatives), several nearest box faces (the first axis).
+// overlap: the mean of the one-sided derivatives), a segment parallel to a box face (the middle
+// of the flat interval, likewise), several nearest box faces (the first axis).
 
 #include "control/collision/shapes.hpp"
 #include "control/collision/signed_distance.hpp"

@@ -152,6 +152,49 @@ TEST(CapsuleBox, SegmentThroughTheCentreReportsItsDeepestPoint)
               d.normal.isApprox(-Eigen::Vector3d::UnitX()));
 }
 
+TEST(CapsuleBox, ParallelToAFaceTheWitnessIsTheMiddleOfTheFlatInterval)
+{
+  RoundedBox box;
+  box.half_extents = {0.5, 0.5, 0.5};
+  // x from -1 to 0.3 at height 1: every point above the face (x in [-0.5, 0.3]) is 0.5 away.
+  const Eigen::Vector3d a0{-1.0, 0.0, 1.0};
+  const Eigen::Vector3d a1{0.3, 0.0, 1.0};
+  const SignedDistance d = closest_points_segment_box(a0, a1, box);
+  EXPECT_NEAR(d.core_distance, 0.5, 1e-15);
+  EXPECT_NEAR(d.point_a.x(), -0.1, 1e-15);
+  EXPECT_TRUE(d.normal.isApprox(-Eigen::Vector3d::UnitZ()));
+}
+
+TEST(CapsuleBox, ParallelToAFaceTheEndpointDerivativeIsTheMeanOfBothSides)
+{
+  // Lifting one end of a segment parallel to a face leaves the distance to the other end; lowering
+  // it shortens it at the full rate. The envelope gradient of distance_gradient.hpp, -(1 - t) n for
+  // the first endpoint, then equals the central difference, the mean of the one-sided slopes.
+  ShapeSampler rng(16);
+  for (int i = 0; i < 200; ++i) {
+    RoundedBox box = random_box(rng);
+    box.half_extents += Eigen::Vector3d::Constant(0.1);
+    const int k = i % 3;
+    const int j = (k + 1) % 3;
+    const double side = i % 2 == 0 ? 1.0 : -1.0;
+    Eigen::Vector3d l0 = Eigen::Vector3d::Zero();
+    Eigen::Vector3d l1 = Eigen::Vector3d::Zero();
+    l0(k) = l1(k) = side * (box.half_extents(k) + rng.uniform(0.05, 0.5));
+    l0(j) = -box.half_extents(j) * rng.uniform(0.2, 0.9);
+    l1(j) = box.half_extents(j) * rng.uniform(0.2, 0.9);
+    const Eigen::Vector3d a0 = box.centre + box.rotation * l0;
+    const Eigen::Vector3d a1 = box.centre + box.rotation * l1;
+    const SignedDistance d = closest_points_segment_box(a0, a1, box);
+    const Eigen::Vector3d outward = side * box.rotation.col(k);
+    constexpr double step = 1e-6;
+    const double central = (closest_points_segment_box(a0 + step * outward, a1, box).core_distance -
+                            closest_points_segment_box(a0 - step * outward, a1, box).core_distance) /
+                           (2.0 * step);
+    EXPECT_NEAR(central, 0.5, 1e-6) << "case " << i;
+    EXPECT_NEAR(-(1.0 - d.t_a) * d.normal.dot(outward), central, 1e-6) << "case " << i << " t " << d.t_a;
+  }
+}
+
 TEST(CapsuleBox, TouchingAFaceGivesZeroDistance)
 {
   RoundedBox box;
