@@ -8,6 +8,7 @@ enum class SolveStatus {
   iteration_limit,     // SqpSettings::max_iterations SQP iterations done without converging
   budget_reached,      // SqpSettings::max_evaluations function evaluations used up
   infeasible,          // the linearised constraints stay inconsistent even after relaxation
+  qp_iteration_limit,  // the QP subproblem used up its iteration budget, also in relaxed form
   line_search_failed,  // no step length gave sufficient decrease of the merit function
   non_finite,          // the problem could not be evaluated (or returned NaN/Inf) where it must
   running,             // step() used its slice of iterations; call step() again to continue

@@ -10,9 +10,12 @@ struct SqpReport {
   int qp_iterations = 0;            // active-set changes summed over every QP solved
   int elastic_iterations = 0;       // SQP iterations whose QP had to be relaxed
   int second_order_corrections = 0; // corrections accepted by the line search
-  int warm_qp_starts = 0;           // QPs started from the previous active set and accepted
+  int warm_qp_starts = 0;           // QPs (corrections too) started from the previous active set and accepted
   int skipped_model_updates = 0;    // BFGS pairs refused: B s from the QP disagreed with the model
-  double stationarity = 0.0;        // residuals of the last KKT check, as in SqpSettings
+  // Scaled residuals as in SqpSettings, of the last KKT check; once the solve has ended, of its
+  // final point: feasibility always, the other two NaN if that point had no KKT check (the QP
+  // there was infeasible or unfinished, so there are no multipliers).
+  double stationarity = 0.0;
   double feasibility = 0.0;
   double complementarity = 0.0;
   bool has_feasible_iterate = false;  // best_feasible_* valid (feasibility <= tolerance)

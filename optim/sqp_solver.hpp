@@ -78,6 +78,9 @@ public:
   {
     for (int k = 0; k < max_iterations && status_ == SolveStatus::running; ++k) {
       status_ = iterate(problem);
+      if (status_ != SolveStatus::running) {
+        report_final_residuals();
+      }
     }
     return status_;
   }
@@ -119,6 +122,7 @@ private:
   void begin(P& problem, const Vector<nx>& x0)
   {
     report_ = SqpReport{};
+    kkt_checked_at_x_ = false;
     status_ = SolveStatus::running;
     hessian_reset_ = false;
     penalty_eq_.setZero();
@@ -137,9 +141,24 @@ private:
     const Evaluation e = evaluate_with_gradients(problem, x_, f_, c_, g_, grad_f_);
     if (e != Evaluation::ok) {
       status_ = e == Evaluation::budget ? SolveStatus::budget_reached : SolveStatus::non_finite;
+      report_.stationarity = std::numeric_limits<double>::quiet_NaN();  // nothing is known at x0
+      report_.feasibility = std::numeric_limits<double>::quiet_NaN();
+      report_.complementarity = std::numeric_limits<double>::quiet_NaN();
       return;
     }
     record_if_best();
+  }
+
+  // The report describes the point the solve ended at: its feasibility always, its stationarity
+  // and complementarity if a KKT check was made there (not after an infeasible or unfinished QP,
+  // which leaves no multipliers).
+  void report_final_residuals()
+  {
+    report_.feasibility = infeasibility(c_, g_);
+    if (!kkt_checked_at_x_) {
+      report_.stationarity = std::numeric_limits<double>::quiet_NaN();
+      report_.complementarity = std::numeric_limits<double>::quiet_NaN();
+    }
   }
 
   void project(const Vector<nx>& x, Vector<nx>& out) const
@@ -362,6 +381,9 @@ private:
     if (qs != QpStatus::solved) {
       qs = qp_.solve(qp, qp_options(true));
       report_.qp_iterations += qp_.iterations();
+      if (qs == QpStatus::iteration_limit) {
+        return SolveStatus::qp_iteration_limit;  // undecided: not evidence of infeasibility
+      }
       if (qs != QpStatus::solved || qp_.delta() > settings_.infeasible_delta) {
         return SolveStatus::infeasible;
       }
@@ -413,6 +435,7 @@ private:
     }
     ++report_.iterations;
     hessian_reset_ = false;
+    kkt_checked_at_x_ = false;
     update_hessian();
     record_if_best();
     return SolveStatus::running;
@@ -449,6 +472,7 @@ private:
     report_.stationarity = stationarity;
     report_.feasibility = feasibility;
     report_.complementarity = complementarity;
+    kkt_checked_at_x_ = true;
     const auto within = [&](double factor) {
       return stationarity <= factor * settings_.stationarity_tolerance &&
              feasibility <= factor * settings_.feasibility_tolerance &&
@@ -466,7 +490,10 @@ private:
     // The model's predicted change of f, below f's resolution: no line search can see progress.
     const double curvature = d_.dot(Bd_);
     const double predicted = std::abs(grad_f_.dot(d_)) + curvature;
-    const bool invisible = predicted <= 10.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(f_));
+    // Only at a feasible point: the merit's constraint term sees a step that repairs a violation
+    // however little it changes f.
+    const bool invisible = feasibility <= settings_.feasibility_tolerance &&
+                           predicted <= 10.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(f_));
     if (!invisible && step > settings_.step_tolerance * std::max(1.0, x_.template lpNorm<Eigen::Infinity>())) {
       return Convergence::no;
     }
@@ -585,6 +612,9 @@ private:
     report_.qp_iterations += qp_.iterations();
     if (qs != QpStatus::solved) {
       return SolveStatus::line_search_failed;
+    }
+    if (qp_.warm_start_accepted()) {
+      ++report_.warm_qp_starts;
     }
     // The corrected step's B d, from this QP's multipliers and the Jacobians at x, which the
     // derivatives at the accepted point will overwrite.
@@ -783,6 +813,7 @@ private:
   InverseFactorWorkspace<nx> inverse_factor_workspace_;
   bool hessian_scaled_ = false;
   bool hessian_reset_ = false;
+  bool kkt_checked_at_x_ = false;  // report_'s stationarity and complementarity are of x_
   bool unconstrained_ = false;
   bool limited_memory_ = false;
   [[no_unique_address]] std::conditional_t<may_be_unconstrained,

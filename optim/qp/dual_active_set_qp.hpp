@@ -246,12 +246,7 @@ private:
     for (int id = 0; id < me; ++id) {
       const double s = normal_dot(p, id, x_) - rhs(p, id);
       const AddResult r = add_constraint(p, id, s > 0.0 ? -1.0 : 1.0, false);
-      if (r == AddResult::dependent) {
-        // A dependent equality is consistent only if the active ones already satisfy it.
-        if (std::abs(normal_dot(p, id, x_) - rhs(p, id)) > tolerance(p, id)) {
-          return QpStatus::infeasible;
-        }
-      } else if (r != AddResult::added) {
+      if (r != AddResult::added && r != AddResult::dependent) {
         return r == AddResult::infeasible ? QpStatus::infeasible : QpStatus::iteration_limit;
       }
     }
@@ -326,7 +321,7 @@ private:
         return QpStatus::solved;
       }
       const AddResult r = add_constraint(p, worst, 1.0, false);
-      if (r == AddResult::dependent || r == AddResult::infeasible) {
+      if (r == AddResult::infeasible) {
         return QpStatus::infeasible;
       }
       if (r == AddResult::iteration_limit) {
@@ -454,7 +449,9 @@ private:
           return AddResult::dependent;
         }
       } else if (dependent && drop < 0) {
-        return AddResult::infeasible;
+        // Nothing to drop (step 2c): a dependent equality the active set already satisfies is
+        // redundant and stays inactive; any other dependent constraint is inconsistent.
+        return is_equality(id) && std::abs(slack) <= tolerance(p, id) ? AddResult::dependent : AddResult::infeasible;
       }
       const double t = forced ? t2 : (t1 < t2 ? t1 : t2);
 

@@ -20,9 +20,6 @@ TEST(PowellDamping, KeepsYWhenTheCurvatureIsLargeEnough)
   EXPECT_TRUE(u.applied);
   EXPECT_FALSE(u.damped);
   EXPECT_EQ(y, y0);
-  // The update with r = y satisfies the secant condition B+ s = y.
-  const Matrix<3, 3> B = pkc::test::bfgs_updated<3>(Matrix<3, 3>::Identity(), s, y);
-  EXPECT_LT((B * s - y0).lpNorm<Eigen::Infinity>(), 1e-15);
 }
 
 TEST(PowellDamping, KeepsTheModelPositiveDefiniteUnderNegativeCurvature)

@@ -316,6 +316,45 @@ TEST(DualActiveSetQp, ReportsInconsistentConstraintsAsInfeasible)
   EXPECT_EQ(solver.solve(qp.view(), QpOptions{}), QpStatus::infeasible);
 }
 
+// d0 + d1 = 1 and a second equality row that repeats it, scaled, or contradicts it.
+QpStatus solve_with_second_equality(double scale, double rhs, Vector<2>& d)
+{
+  Matrix<2, 2> H = Matrix<2, 2>::Identity();
+  const Vector<2> g = Vector<2>::Zero();
+  Matrix<2, 2> Ae;
+  Ae << 1.0, 1.0, scale, scale;
+  const Vector<2> ce(-1.0, -rhs);
+  const Matrix<0, 2> Ai;
+  const Vector<0> ci;
+  const Vector<2> lower = Vector<2>::Constant(-inf);
+  const Vector<2> upper = Vector<2>::Constant(inf);
+  DualActiveSetQp<2, 2, 0> solver;
+  InverseFactor<decltype(solver)> solver_factor;
+  EXPECT_TRUE(solver_factor.set(solver, H));
+  const QpStatus status = solver.solve({g, Ae, ce, Ai, ci, lower, upper}, QpOptions{});
+  d = solver.d();
+  return status;
+}
+
+TEST(DualActiveSetQp, ARedundantEqualityThatHoldsIsSkipped)
+{
+  // Goldfarb and Idnani: a dependent constraint with nothing to drop proves infeasibility only
+  // if it is violated. A Jacobian with a repeated row (or a zero row with c = 0) is such a case.
+  for (const double scale : {1.0, 2.0, 0.0}) {
+    Vector<2> d;
+    ASSERT_EQ(solve_with_second_equality(scale, scale, d), QpStatus::solved) << "scale " << scale;
+    EXPECT_NEAR(d(0), 0.5, 1e-15) << "scale " << scale;
+    EXPECT_NEAR(d(1), 0.5, 1e-15) << "scale " << scale;
+  }
+}
+
+TEST(DualActiveSetQp, ADependentEqualityThatIsViolatedIsInfeasible)
+{
+  Vector<2> d;
+  EXPECT_EQ(solve_with_second_equality(1.0, 2.0, d), QpStatus::infeasible);
+  EXPECT_EQ(solve_with_second_equality(0.0, 1.0, d), QpStatus::infeasible);  // 0 = 1
+}
+
 TEST(DualActiveSetQp, ElasticModeSolvesInconsistentConstraintsWithFullRelaxation)
 {
   // Only the violated row (ci > 0) is relaxed: d1 >= 1 - delta and d1 <= 0 hold together only

@@ -136,6 +136,121 @@ TEST(SqpSolver, ReportsInconsistentConstraintsAsInfeasible)
   SqpSolver<InconsistentProblem> solver{SqpSettings{}};
   EXPECT_EQ(solver.solve(problem, Vector<2>(0.0, 0.0)), SolveStatus::infeasible);
   EXPECT_FALSE(solver.report().has_feasible_iterate);
+  // The report is of the point the solve ended at, and with no QP solution there are no
+  // multipliers to measure stationarity with.
+  const double sum = solver.x()(0) + solver.x()(1);
+  EXPECT_GE(solver.report().feasibility, 0.5);  // no x meets both x1 + x2 >= 2 and <= 1 closer
+  EXPECT_DOUBLE_EQ(solver.report().feasibility, std::max(2.0 - sum, sum - 1.0));
+  EXPECT_TRUE(std::isnan(solver.report().stationarity));
+  EXPECT_TRUE(std::isnan(solver.report().complementarity));
+}
+
+// min x1^2 + x2^2  s.t.  x1 + x2 = 1  and  2 (x1 + x2 - 1) = 0: the second row repeats the first.
+struct RedundantEqualityProblem {
+  static constexpr int num_variables = 2, num_equality = 2, num_inequality = 0;
+  void bounds(Vector<2>& l, Vector<2>& u) const
+  {
+    l.setConstant(-test::hs::inf);
+    u.setConstant(test::hs::inf);
+  }
+  bool evaluate_functions(const Vector<2>& x, double& f, Vector<2>& c, Vector<0>&)
+  {
+    f = x.squaredNorm();
+    c(0) = x(0) + x(1) - 1.0;
+    c(1) = 2.0 * c(0);
+    return true;
+  }
+  bool evaluate_gradients(const Vector<2>& x, Vector<2>& gf, Matrix<2, 2>& dc, Matrix<0, 2>&)
+  {
+    gf = 2.0 * x;
+    dc << 1.0, 1.0, 2.0, 2.0;
+    return true;
+  }
+};
+
+TEST(SqpSolver, SolvesAProblemWithARedundantEqualityRow)
+{
+  RedundantEqualityProblem problem;
+  SqpSolver<RedundantEqualityProblem> solver{SqpSettings{}};
+  ASSERT_EQ(solver.solve(problem, Vector<2>(0.0, 0.0)), SolveStatus::converged);
+  EXPECT_NEAR(solver.x()(0), 0.5, 1e-9);
+  EXPECT_NEAR(solver.x()(1), 0.5, 1e-9);
+}
+
+// min offset + x2^2 / 2  s.t.  x1 = a: a constant offset must not change where the solve stops.
+struct OffsetObjectiveProblem {
+  static constexpr int num_variables = 2, num_equality = 1, num_inequality = 0;
+  double offset = 0.0;
+  double a = 0.0;
+  void bounds(Vector<2>& l, Vector<2>& u) const
+  {
+    l.setConstant(-test::hs::inf);
+    u.setConstant(test::hs::inf);
+  }
+  bool evaluate_functions(const Vector<2>& x, double& f, Vector<1>& c, Vector<0>&)
+  {
+    f = offset + 0.5 * x(1) * x(1);
+    c(0) = x(0) - a;
+    return true;
+  }
+  bool evaluate_gradients(const Vector<2>& x, Vector<2>& gf, Matrix<1, 2>& dc, Matrix<0, 2>&)
+  {
+    gf << 0.0, x(1);
+    dc << 1.0, 0.0;
+    return true;
+  }
+};
+
+TEST(SqpSolver, TakesAStepThatRepairsASmallViolationHoweverLittleItChangesTheObjective)
+{
+  // The step x1 += a changes f not at all, but the merit's constraint term by a: it is a step,
+  // not a stall, and the solve must end feasible.
+  const double cases[][2] = {{0.0, 4e-8}, {1e4, 1e-6}, {1e4, 3e-6}, {1e6, 3e-5}};
+  for (const auto& c : cases) {
+    OffsetObjectiveProblem problem;
+    problem.offset = c[0];
+    problem.a = c[1];
+    SqpSolver<OffsetObjectiveProblem> solver{SqpSettings{}};
+    EXPECT_EQ(solver.solve(problem, Vector<2>(0.0, 0.0)), SolveStatus::converged) << "offset " << c[0];
+    EXPECT_LE(std::abs(solver.x()(0) - c[1]), SqpSettings{}.feasibility_tolerance) << "offset " << c[0];
+    EXPECT_TRUE(solver.report().has_feasible_iterate) << "offset " << c[0];
+  }
+}
+
+// min |x + 2|^2  s.t.  x >= 1 as rows, on twelve variables.
+struct TwelveRowsProblem {
+  static constexpr int num_variables = 12, num_equality = 0, num_inequality = 12;
+  void bounds(Vector<12>& l, Vector<12>& u) const
+  {
+    l.setConstant(-test::hs::inf);
+    u.setConstant(test::hs::inf);
+  }
+  bool evaluate_functions(const Vector<12>& x, double& f, Vector<0>&, Vector<12>& g)
+  {
+    f = (x.array() + 2.0).matrix().squaredNorm();
+    g = Vector<12>::Ones() - x;
+    return true;
+  }
+  bool evaluate_gradients(const Vector<12>& x, Vector<12>& gf, Matrix<0, 12>&, Matrix<12, 12>& dg)
+  {
+    gf = 2.0 * (x.array() + 2.0).matrix();
+    dg = -Matrix<12, 12>::Identity();
+    return true;
+  }
+};
+
+TEST(SqpSolver, AQpThatRunsOutOfIterationsIsNotReportedAsInfeasible)
+{
+  // The optimum x = 1 has all twelve rows active; a budget of ten active-set changes cannot
+  // reach it, which says nothing about whether the constraints are consistent.
+  SqpSettings settings;
+  settings.qp_max_iterations_factor = 0;
+  SqpSolver<TwelveRowsProblem> solver(settings);
+  TwelveRowsProblem problem;
+  EXPECT_EQ(solver.solve(problem, Vector<12>::Constant(5.0)), SolveStatus::qp_iteration_limit);
+  SqpSolver<TwelveRowsProblem> enough{SqpSettings{}};
+  EXPECT_EQ(enough.solve(problem, Vector<12>::Constant(5.0)), SolveStatus::converged);
+  EXPECT_NEAR(enough.x()(3), 1.0, 1e-9);
 }
 
 // P with a one-pass evaluate_functions_and_gradients built from P's own two, counting which of

@@ -74,6 +74,7 @@ const char* status_name(optim::SolveStatus s)
     case optim::SolveStatus::iteration_limit: return "iteration_limit";
     case optim::SolveStatus::budget_reached: return "budget_reached";
     case optim::SolveStatus::infeasible: return "infeasible";
+    case optim::SolveStatus::qp_iteration_limit: return "qp_iteration_limit";
     case optim::SolveStatus::line_search_failed: return "line_search_failed";
     case optim::SolveStatus::non_finite: return "non_finite";
     case optim::SolveStatus::running: return "running";
