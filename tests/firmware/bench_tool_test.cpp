@@ -161,5 +161,91 @@ TEST(PkcBench, HelpListsTheOptionsAndAnUnknownOptionExitsWithTwo)
   EXPECT_NE(bad.output.find("unknown option --frobnicate"), std::string::npos) << bad.output;
 }
 
+// Each of `arguments` is refused with exit status 2 and `message`, before any benchmark runs.
+void expect_refused(const std::vector<std::string>& arguments, const std::string& message)
+{
+  const fs::path dir = fs::temp_directory_path() / ("pkc_bench_refused_" + std::to_string(getpid()));
+  for (const std::string& a : arguments) {
+    const CommandResult r = run_command(kBench + " " + a + " --out " + dir.string());
+    EXPECT_EQ(r.exit_status, 2) << a << "\n" << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << a << "\n" << r.output;
+    EXPECT_EQ(r.output.find(" took "), std::string::npos) << a << "\n" << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "summary.md"));
+  fs::remove_all(dir);
+}
+
+TEST(PkcBench, AnOptionsValueIsNeverTheNextOption)
+{
+  expect_refused({"--repeat --quick", "--seeds --quick"}, "needs a value");
+  const CommandResult out = run_command(kBench + " --out --quick");
+  EXPECT_EQ(out.exit_status, 2) << out.output;
+  EXPECT_NE(out.output.find("pkc-bench: --out needs a value"), std::string::npos) << out.output;
+  EXPECT_FALSE(fs::exists("--quick"));
+  const CommandResult last = run_command(kBench + " --quick --repeat");
+  EXPECT_EQ(last.exit_status, 2) << last.output;
+  EXPECT_NE(last.output.find("pkc-bench: --repeat needs a value"), std::string::npos) << last.output;
+}
+
+TEST(PkcBench, RepeatTakesOnlyAPositiveWholeNumber)
+{
+  expect_refused({"--repeat 0", "--repeat -4", "--repeat abc", "--repeat 3x", "--repeat ''", "--repeat 1.5",
+                  "--repeat 99999999999"},
+                 "--repeat takes a whole number");
+}
+
+TEST(PkcBench, SeedsAreIndicesOrAscendingRangesWithNothingElse)
+{
+  expect_refused({"--seeds 1x", "--seeds 3-5-7", "--seeds 5-2,3", "--seeds ''", "--seeds 1,,2", "--seeds 3,",
+                  "--seeds 50", "--seeds 0-50", "--seeds 0-2147483647", "--seeds 0-99999999999999999999",
+                  "--seeds -3", "--seeds +3", "--seeds ' 3'"},
+                 "--seeds takes indices 0..49");
+}
+
+TEST(PkcBench, UnknownOrNoMethodsAndBenchmarksAreRefused)
+{
+  expect_refused({"--methods shooting,colocation", "--methods ''", "--methods shooting,"}, "pkc-bench: unknown method");
+  expect_refused({"--bench b1", "--bench ''", "--bench B1,,B2"}, "pkc-bench: unknown benchmark");
+}
+
+TEST(PkcBench, AnUnwritableOutputFolderFailsBeforeAnyRuns)
+{
+  const CommandResult r = run_command(kBench + " --bench B1 --seeds 0 --out /proc/self");
+  EXPECT_EQ(r.exit_status, 1) << r.output;
+  EXPECT_NE(r.output.find("pkc-bench: cannot write /proc/self/summary.md"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("B1 took"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("Results written"), std::string::npos) << r.output;
+}
+
+// The cheapest run that writes a file: B1, one trajectory, the shooting methods. Its CSV cannot
+// be written where a folder has the file's name. --quick stands for seeds 0-4 only where no
+// --seeds is given, before or after it.
+TEST(PkcBench, AFileThatCannotBeWrittenIsNamedAndFailsTheRun)
+{
+  const fs::path dir = fs::temp_directory_path() / ("pkc_bench_unwritable_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "b1_random_trajectories.csv");
+  const CommandResult r = run_command(kBench + " --seeds 0 --quick --bench B1 --methods shooting --out " + dir.string());
+  EXPECT_EQ(r.exit_status, 1) << r.output;
+  EXPECT_NE(r.output.find("pkc-bench: cannot write " + (dir / "b1_random_trajectories.csv").string()), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("Results written"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(PkcBench, ExplicitSeedsWinOverQuickInEitherOrder)
+{
+  const fs::path dir = fs::temp_directory_path() / ("pkc_bench_seeds_" + std::to_string(getpid()));
+  for (const char* order : {"--seeds 3 --quick", "--quick --seeds 3"}) {
+    fs::remove_all(dir);
+    const CommandResult r = run_command(kBench + " " + order + " --bench B1 --methods shooting --out " + dir.string());
+    ASSERT_EQ(r.exit_status, 0) << order << "\n" << r.output;
+    const Csv csv = read_csv(dir / "b1_random_trajectories.csv");
+    ASSERT_EQ(csv.rows.size(), 1U) << order;
+    EXPECT_EQ(csv.rows[0][0], "3") << order;
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace pkc::bench

@@ -73,7 +73,7 @@ double b1_executed_cost(const B1Trajectory& tr, const std::vector<Eigen::Vector4
   return motion.cost();
 }
 
-std::string run_b1_random_trajectories(const BenchOptions& options)
+std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles& files)
 {
   const std::vector<B1Method> methods = b1_methods(options);
   struct Row {
@@ -155,7 +155,7 @@ std::string run_b1_random_trajectories(const BenchOptions& options)
     header.push_back(methods[m].id + "_T_rel");
     cols.push_back(trel_cols[m]);
   }
-  write_csv(options.output_dir + "/b1_random_trajectories.csv", header, cols);
+  files.csv("b1_random_trajectories.csv", header, cols);
   md << "Data: `b1_random_trajectories.csv`.\n\n";
   std::cout << md.str() << std::flush;
   return md.str();

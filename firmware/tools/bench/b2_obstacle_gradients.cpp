@@ -268,7 +268,7 @@ MotionFacts execute(const ObstacleScenario& sc, const std::vector<Eigen::Vector4
 
 }  // namespace
 
-std::string run_b2_obstacle_gradients(const BenchOptions& options)
+std::string run_b2_obstacle_gradients(const BenchOptions& options, OutputFiles& files)
 {
   const ObstacleScenario sc;
   const ObstacleObjective objective = sc.objective(1.0);
@@ -348,7 +348,7 @@ std::string run_b2_obstacle_gradients(const BenchOptions& options)
                format(m.min_distance, 3)});
   }
   md << t.str() << "\n";
-  write_csv(options.output_dir + "/b2_obstacle_gradients.csv",
+  files.csv("b2_obstacle_gradients.csv",
             {"method", "iteration_limit", "analytic_s", "forward_difference_s", "ratio", "analytic_evaluations_s",
              "forward_difference_evaluations_s", "iterations_analytic",
              "iterations_forward_difference", "objective_analytic", "objective_forward_difference",

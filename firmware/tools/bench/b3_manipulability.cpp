@@ -137,7 +137,7 @@ PkcRun run_pkc(const StraightLineTrajectory<6>& line, InitialGuess guess, bool w
 
 }  // namespace
 
-std::string run_b3_manipulability(const BenchOptions& options)
+std::string run_b3_manipulability(const BenchOptions& options, OutputFiles& files)
 {
   ChainEvaluation<7, 6> e;
   evaluate_chain(panda, b3::start(), {}, Derivatives::none, e);
@@ -257,10 +257,9 @@ std::string run_b3_manipulability(const BenchOptions& options)
     md << ratio.str() << "\n";
   }
 
-  const std::string dir = options.output_dir;
-  write_csv(dir + "/b3_manipulability.csv", {"t", "m_rmrc", "m_asc", "m_pkc", "q4_rmrc", "q4_asc", "q4_pkc"},
+  files.csv("b3_manipulability.csv", {"t", "m_rmrc", "m_asc", "m_pkc", "q4_rmrc", "q4_asc", "q4_pkc"},
             {rmrc.trace.t, rmrc.trace.m, asc.trace.m, runs[0].trace.m, rmrc.trace.q4, asc.trace.q4, runs[0].trace.q4});
-  write_csv(dir + "/b3_solve_times.csv", {"cycle", "inhouse_shifted_ms", "slsqp_shifted_ms", "inhouse_asc_ms", "slsqp_asc_ms"},
+  files.csv("b3_solve_times.csv", {"cycle", "inhouse_shifted_ms", "slsqp_shifted_ms", "inhouse_asc_ms", "slsqp_asc_ms"},
             {[&] {
                std::vector<double> c;
                for (std::size_t i = 0; i < runs[0].solve_ms.size(); ++i) {
@@ -275,7 +274,7 @@ std::string run_b3_manipulability(const BenchOptions& options)
   fig.y_label = "manipulability sqrt(det J J^T)";
   fig.series = {{"RMRC", rmrc.trace.t, rmrc.trace.m}, {"ASC k=50", asc.trace.t, asc.trace.m},
                 {"PKC", runs[0].trace.t, runs[0].trace.m}};
-  write_svg(dir + "/b3_manipulability.svg", fig);
+  files.svg("b3_manipulability.svg", fig);
   Plot q4;
   q4.title = "B3: joint 4 (limits shaded)";
   q4.x_label = "t [s]";
@@ -283,7 +282,7 @@ std::string run_b3_manipulability(const BenchOptions& options)
   q4.series = {{"RMRC", rmrc.trace.t, rmrc.trace.q4}, {"ASC k=50", asc.trace.t, asc.trace.q4},
                {"PKC", runs[0].trace.t, runs[0].trace.q4}};
   q4.bands = {{panda.q_max[3], panda.q_max[3] + 0.3}, {panda.q_min[3] - 0.3, panda.q_min[3]}};
-  write_svg(dir + "/b3_joint4.svg", q4);
+  files.svg("b3_joint4.svg", q4);
   Plot times;
   times.title = "B3: solve time per MPC cycle";
   times.x_label = "cycle";
@@ -298,7 +297,7 @@ std::string run_b3_manipulability(const BenchOptions& options)
     times.series.push_back({"SLSQP, shifted", cycles, runs[0].slsqp_ms});
     times.series.push_back({"SLSQP, ASC guess", cycles, runs[1].slsqp_ms});
   }
-  write_svg(dir + "/b3_solve_times.svg", times);
+  files.svg("b3_solve_times.svg", times);
   md << "Figures: `b3_manipulability.svg`, `b3_joint4.svg`, `b3_solve_times.svg`; data: `b3_manipulability.csv`, "
         "`b3_solve_times.csv`.\n\n";
   std::cout << md.str() << std::flush;

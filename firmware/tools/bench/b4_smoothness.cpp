@@ -88,7 +88,7 @@ Smoothness run(const ObstacleScenario& sc, const std::string& name, double contr
 
 }  // namespace
 
-std::string run_b4_smoothness(const BenchOptions& options)
+std::string run_b4_smoothness(const BenchOptions& /*options*/, OutputFiles& files)
 {
   const ObstacleScenario sc;
   std::vector<Smoothness> rows;
@@ -119,9 +119,9 @@ std::string run_b4_smoothness(const BenchOptions& options)
     cost.series.push_back({r.name, r.t, r.l_ca});
     vel.series.push_back({r.name, r.t, r.qd4});
   }
-  write_svg(options.output_dir + "/b4_collision_cost.svg", cost);
-  write_svg(options.output_dir + "/b4_joint4_velocity.svg", vel);
-  write_csv(options.output_dir + "/b4_smoothness.csv",
+  files.svg("b4_collision_cost.svg", cost);
+  files.svg("b4_joint4_velocity.svg", vel);
+  files.csv("b4_smoothness.csv",
             {"t", "lca_velocity", "lca_damped", "lca_acceleration", "qd4_velocity", "qd4_damped", "qd4_acceleration"},
             {rows[0].t, rows[0].l_ca, rows[1].l_ca, rows[2].l_ca, rows[0].qd4, rows[1].qd4, rows[2].qd4});
   md << "Figures: `b4_collision_cost.svg`, `b4_joint4_velocity.svg`; data: `b4_smoothness.csv`.\n\n";

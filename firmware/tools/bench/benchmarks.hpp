@@ -16,11 +16,14 @@ struct BenchOptions {
   [[nodiscard]] bool wants(const std::string& method) const;
 };
 
-// Each returns the markdown it printed (collected into the summary file).
-std::string run_b1_random_trajectories(const BenchOptions& options);
-std::string run_b2_obstacle_gradients(const BenchOptions& options);
-std::string run_b3_manipulability(const BenchOptions& options);
-std::string run_b4_smoothness(const BenchOptions& options);
+class OutputFiles;
+
+// Each writes its CSV and SVG files through `files` and returns the markdown it printed
+// (collected into the summary file).
+std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles& files);
+std::string run_b2_obstacle_gradients(const BenchOptions& options, OutputFiles& files);
+std::string run_b3_manipulability(const BenchOptions& options, OutputFiles& files);
+std::string run_b4_smoothness(const BenchOptions& options, OutputFiles& files);
 
 // A single-line progress indicator on stderr ("B3 PKC shifted: cycle 12/60").
 void progress(const std::string& text);

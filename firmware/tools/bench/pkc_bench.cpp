@@ -3,19 +3,30 @@
 
 #include "firmware/tools/bench/benchmarks.hpp"
 #include "firmware/tools/bench/machine.hpp"
+#include "firmware/tools/bench/report.hpp"
+
+#include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace {
+
+const std::vector<std::string> kBenchmarks = {"B1", "B2", "B3", "B4"};
+const std::vector<std::string> kMethods = {"shooting", "collocation", "indirect", "slsqp"};
+constexpr int kSeedCount = 50;       // B1 trajectories 0..49
+constexpr int kMaxRepeat = 1000;     // far beyond any useful run; keeps the count an int
 
 void print_help()
 {
@@ -25,53 +36,103 @@ Runs the PKC benchmarks of shared/spec/benchmarks.md and prints seed-style markd
 
   --bench LIST     benchmarks to run, comma separated: B1,B2,B3,B4 (default: all)
   --methods LIST   restrict methods: shooting,collocation,indirect,slsqp (default: all)
-  --seeds A-B      B1 trajectory indices (0..49), e.g. 0-49, 0-9 or 3,7 (default: 0-49)
-  --repeat N       repetitions of timed runs: B2 solves, B3 closed loops (default 3)
-  --quick          a smaller run for smoke testing (B1 seeds 0-4, repeat 1)
+  --seeds LIST     B1 trajectory indices (0..49), items N or A-B (A <= B), comma separated,
+                   e.g. 0-49, 0-9 or 3,7,10-12 (default: 0-49)
+  --repeat N       repetitions of timed runs, 1..1000: B2 solves, B3 closed loops (default 3)
+  --quick          a smaller run for smoke testing: B1 seeds 0-4 and repeat 1, unless --seeds
+                   or --repeat is given (explicit options win, in any order)
   --out DIR        output folder for CSV, SVG and summary.md (default: bench-results)
   --help           this text
 
 Every timing is wall time on one core; comparisons are measured side by side in the same run.
+Exit status: 0 all results written, 1 a file could not be written, 2 bad arguments.
 )";
 }
 
-std::vector<std::string> split(const std::string& s)
+// Comma-separated items; false for an empty list or an empty item ("B1,,B2", "B1,").
+bool split(const std::string& s, std::vector<std::string>& items)
 {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');) {
-    if (!item.empty()) {
-      out.push_back(item);
+  items.clear();
+  std::size_t from = 0;
+  while (true) {
+    const std::size_t comma = s.find(',', from);
+    items.push_back(s.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+    if (items.back().empty()) {
+      return false;
     }
+    if (comma == std::string::npos) {
+      return true;
+    }
+    from = comma + 1;
   }
-  return out;
 }
 
+// The whole of `text` as a decimal integer without sign, else false.
+bool parse_count(std::string_view text, int& value)
+{
+  if (text.empty() || text.front() < '0' || text.front() > '9') {
+    return false;
+  }
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return ec == std::errc{} && end == text.data() + text.size();
+}
+
+// Items "N" or "A-B" with A <= B, each index 0..49, checked before a range is expanded.
 bool parse_seeds(const std::string& s, std::vector<int>& seeds)
 {
-  seeds.clear();
-  for (const auto& part : split(s)) {
-    const auto dash = part.find('-');
-    try {
-      if (dash == std::string::npos) {
-        seeds.push_back(std::stoi(part));
-      } else {
-        const int a = std::stoi(part.substr(0, dash));
-        const int b = std::stoi(part.substr(dash + 1));
-        for (int i = a; i <= b; ++i) {
-          seeds.push_back(i);
-        }
+  std::vector<std::string> items;
+  if (!split(s, items)) {
+    return false;
+  }
+  std::vector<int> out;
+  for (const std::string& item : items) {
+    const std::size_t dash = item.find('-');
+    int a = 0;
+    int b = 0;
+    if (dash == std::string::npos) {
+      if (!parse_count(item, a)) {
+        return false;
       }
-    } catch (const std::exception&) {
+      b = a;
+    } else if (!parse_count(std::string_view(item).substr(0, dash), a) ||
+               !parse_count(std::string_view(item).substr(dash + 1), b)) {
+      return false;
+    }
+    if (a > b || b >= kSeedCount) {
+      return false;
+    }
+    for (int i = a; i <= b; ++i) {
+      out.push_back(i);
+    }
+  }
+  seeds = std::move(out);
+  return true;
+}
+
+// Every item one of `known`; else names the first that is not.
+bool parse_names(const std::string& s, const std::vector<std::string>& known, std::vector<std::string>& names,
+                 std::string& unknown)
+{
+  if (!split(s, names)) {
+    unknown = "'" + s + "'";
+    return false;
+  }
+  for (const std::string& name : names) {
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+      unknown = name;
       return false;
     }
   }
-  for (int i : seeds) {
-    if (i < 0 || i > 49) {
-      return false;
-    }
+  return true;
+}
+
+std::string joined(const std::vector<std::string>& names)
+{
+  std::string out;
+  for (const std::string& name : names) {
+    out += (out.empty() ? "" : ", ") + name;
   }
-  return !seeds.empty();
+  return out;
 }
 
 }  // namespace
@@ -79,13 +140,15 @@ bool parse_seeds(const std::string& s, std::vector<int>& seeds)
 int main(int argc, char** argv)
 {
   pkc::bench::BenchOptions options;
-  std::vector<std::string> benches = {"B1", "B2", "B3", "B4"};
-  parse_seeds("0-49", options.b1_seeds);
+  std::vector<std::string> benches = kBenchmarks;
+  bool seeds_given = false;
+  bool repeat_given = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
+    // An option's value never starts with "--": "--out --quick" lacks the folder, it does not name it.
     auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << "pkc-bench: " << arg << " needs a value\n";
+      if (i + 1 >= argc || std::string_view(argv[i + 1]).starts_with("--")) {
+        std::cerr << "pkc-bench: " << arg << " needs a value (see --help)\n";
         std::exit(2);
       }
       return argv[++i];
@@ -94,20 +157,35 @@ int main(int argc, char** argv)
       print_help();
       return 0;
     } else if (arg == "--bench") {
-      benches = split(value());
-    } else if (arg == "--methods") {
-      options.methods = split(value());
-    } else if (arg == "--seeds") {
-      if (!parse_seeds(value(), options.b1_seeds)) {
-        std::cerr << "pkc-bench: --seeds takes indices 0..49, e.g. 0-9 or 1,4,7\n";
+      std::string unknown;
+      if (!parse_names(value(), kBenchmarks, benches, unknown)) {
+        std::cerr << "pkc-bench: unknown benchmark " << unknown << " (" << joined(kBenchmarks) << ")\n";
         return 2;
       }
+    } else if (arg == "--methods") {
+      std::string unknown;
+      if (!parse_names(value(), kMethods, options.methods, unknown)) {
+        std::cerr << "pkc-bench: unknown method " << unknown << " (" << joined(kMethods) << ")\n";
+        return 2;
+      }
+    } else if (arg == "--seeds") {
+      const std::string seeds = value();
+      if (!parse_seeds(seeds, options.b1_seeds)) {
+        std::cerr << "pkc-bench: --seeds takes indices 0..49 as N or A-B with A <= B, comma separated, e.g. 0-9 or "
+                     "1,4,7; got '"
+                  << seeds << "'\n";
+        return 2;
+      }
+      seeds_given = true;
     } else if (arg == "--repeat") {
-      options.repeat = std::max(1, std::atoi(value().c_str()));
+      const std::string repeat = value();
+      if (!parse_count(repeat, options.repeat) || options.repeat < 1 || options.repeat > kMaxRepeat) {
+        std::cerr << "pkc-bench: --repeat takes a whole number 1.." << kMaxRepeat << ", got '" << repeat << "'\n";
+        return 2;
+      }
+      repeat_given = true;
     } else if (arg == "--quick") {
       options.quick = true;
-      parse_seeds("0-4", options.b1_seeds);
-      options.repeat = 1;
     } else if (arg == "--out") {
       options.output_dir = value();
     } else {
@@ -115,23 +193,30 @@ int main(int argc, char** argv)
       return 2;
     }
   }
-  const std::vector<std::pair<std::string, std::function<std::string(const pkc::bench::BenchOptions&)>>> all = {
-      {"B1", pkc::bench::run_b1_random_trajectories},
-      {"B2", pkc::bench::run_b2_obstacle_gradients},
-      {"B3", pkc::bench::run_b3_manipulability},
-      {"B4", pkc::bench::run_b4_smoothness},
-  };
-  // Checked before any runs: a typo should not cost the minutes of the benchmarks before it.
-  for (const auto& name : benches) {
-    if (std::none_of(all.begin(), all.end(), [&](const auto& bench) { return bench.first == name; })) {
-      std::cerr << "pkc-bench: unknown benchmark " << name << " (B1, B2, B3, B4)\n";
-      return 2;
-    }
+  if (!seeds_given) {
+    parse_seeds(options.quick ? "0-4" : "0-49", options.b1_seeds);
   }
+  if (!repeat_given && options.quick) {
+    options.repeat = 1;
+  }
+  const std::vector<std::pair<std::string, std::function<std::string(const pkc::bench::BenchOptions&,
+                                                                     pkc::bench::OutputFiles&)>>>
+      all = {
+          {"B1", pkc::bench::run_b1_random_trajectories},
+          {"B2", pkc::bench::run_b2_obstacle_gradients},
+          {"B3", pkc::bench::run_b3_manipulability},
+          {"B4", pkc::bench::run_b4_smoothness},
+      };
   std::error_code ec;
   std::filesystem::create_directories(options.output_dir, ec);
   if (ec) {
     std::cerr << "pkc-bench: cannot create " << options.output_dir << ": " << ec.message() << "\n";
+    return 1;
+  }
+  pkc::bench::OutputFiles files(options.output_dir);
+  // Checked before any runs: an unwritable folder should not cost the minutes of the benchmarks.
+  if (!files.text("summary.md", "")) {
+    std::cerr << "pkc-bench: cannot write " << options.output_dir << "/summary.md\n";
     return 1;
   }
 
@@ -143,13 +228,19 @@ int main(int argc, char** argv)
     for (const auto& [id, run] : all) {
       if (id == name) {
         const auto t0 = std::chrono::steady_clock::now();
-        summary << run(options);
+        summary << run(options, files);
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::cerr << name << " took " << s << " s\n";
       }
     }
   }
-  std::ofstream(options.output_dir + "/summary.md") << summary.str();
+  files.text("summary.md", summary.str());
+  if (!files.unwritten().empty()) {
+    for (const std::string& file : files.unwritten()) {
+      std::cerr << "pkc-bench: cannot write " << file << "\n";
+    }
+    return 1;
+  }
   std::cout << "Results written to " << options.output_dir << "/\n";
   return 0;
 }
@@ -169,14 +260,21 @@ bool BenchOptions::wants(const std::string& method) const
   return false;
 }
 
+// The line is rewritten in place with terminal escapes, which a log file would keep as noise.
 void progress(const std::string& text)
 {
+  if (isatty(fileno(stderr)) == 0) {
+    return;
+  }
   std::fprintf(stderr, "\r\033[K%s", text.c_str());
   std::fflush(stderr);
 }
 
 void progress_done()
 {
+  if (isatty(fileno(stderr)) == 0) {
+    return;
+  }
   std::fprintf(stderr, "\r\033[K");
   std::fflush(stderr);
 }

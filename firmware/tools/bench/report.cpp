@@ -72,6 +72,7 @@ bool write_csv(const std::string& path, const std::vector<std::string>& header,
     }
     f << "\n";
   }
+  f.flush();  // a full disk shows here, not at the last <<
   return static_cast<bool>(f);
 }
 
@@ -198,7 +199,38 @@ bool write_svg(const std::string& path, const Plot& plot)
     << "</text>\n<text x='" << (left + (W - right)) / 2 << "' y='" << (H - 12) << "' text-anchor='middle'>"
     << plot.x_label << "</text>\n<text transform='translate(18," << (top + H - bottom) / 2
     << ") rotate(-90)' text-anchor='middle'>" << plot.y_label << "</text>\n</svg>\n";
+  f.flush();
   return static_cast<bool>(f);
+}
+
+bool OutputFiles::csv(const std::string& name, const std::vector<std::string>& header,
+                      const std::vector<std::vector<double>>& columns, const std::vector<std::string>& labels)
+{
+  const std::string path = dir_ + "/" + name;
+  return note(path, write_csv(path, header, columns, labels));
+}
+
+bool OutputFiles::svg(const std::string& name, const Plot& plot)
+{
+  const std::string path = dir_ + "/" + name;
+  return note(path, write_svg(path, plot));
+}
+
+bool OutputFiles::text(const std::string& name, const std::string& content)
+{
+  const std::string path = dir_ + "/" + name;
+  std::ofstream f(path);
+  f << content;
+  f.close();
+  return note(path, static_cast<bool>(f));
+}
+
+bool OutputFiles::note(const std::string& path, bool written)
+{
+  if (!written && std::find(unwritten_.begin(), unwritten_.end(), path) == unwritten_.end()) {
+    unwritten_.push_back(path);
+  }
+  return written;
 }
 
 std::string format(double value, int precision)

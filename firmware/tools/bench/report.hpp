@@ -3,6 +3,7 @@
 // SVG line plots for the figures (cost over time, joint trajectories with limits shaded).
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pkc::bench {
@@ -45,6 +46,25 @@ struct Plot {
 };
 
 bool write_svg(const std::string& path, const Plot& plot);
+
+// The files the benchmarks write into the output folder. A file that cannot be written is
+// remembered, so the tool can name it and fail instead of announcing results it did not write.
+class OutputFiles {
+public:
+  explicit OutputFiles(std::string dir) : dir_(std::move(dir)) {}
+  bool csv(const std::string& name, const std::vector<std::string>& header,
+           const std::vector<std::vector<double>>& columns, const std::vector<std::string>& labels = {});
+  bool svg(const std::string& name, const Plot& plot);
+  bool text(const std::string& name, const std::string& content);
+  // Paths of the files that could not be written, in the order they were tried.
+  [[nodiscard]] const std::vector<std::string>& unwritten() const { return unwritten_; }
+
+private:
+  bool note(const std::string& path, bool written);
+
+  std::string dir_;
+  std::vector<std::string> unwritten_;
+};
 
 std::string format(double value, int precision);
 std::string format_pm(double mean, double stddev, int precision);
