@@ -90,6 +90,61 @@ void expect_every_table_and_the_files_it_names(const fs::path& dir)
   EXPECT_EQ(read_text(dir / "b3_manipulability.svg").rfind("<svg", 0), 0U);
 }
 
+// Every row's values belong to its t: every trace is sampled at t = 0 (the start, m0 for all),
+// 1 ms, ..., 6 s, so no series ends a row early or runs one sample ahead.
+void expect_b3_traces_sampled_at_the_same_times(const fs::path& dir)
+{
+  const Csv csv = read_csv(dir / "b3_manipulability.csv");
+  ASSERT_EQ(csv.rows.size(), 6001U);
+  const int t = csv.column("t");
+  const int m_rmrc = csv.column("m_rmrc");
+  const int m_pkc = csv.column("m_pkc");
+  ASSERT_TRUE(t >= 0 && m_rmrc >= 0 && m_pkc >= 0);
+  EXPECT_EQ(csv.number(0, t), 0.0);
+  EXPECT_EQ(csv.rows[0][static_cast<std::size_t>(m_pkc)], csv.rows[0][static_cast<std::size_t>(m_rmrc)]);
+  EXPECT_EQ(csv.number(6000, t), 6.0);
+  EXPECT_EQ(csv.rows[6000].size(), csv.header.size());
+  EXPECT_FALSE(csv.rows[6000].back().empty());
+}
+
+// --quick: one run of 61 solves (cycle 0, the pre-motion plan, and the MPC cycles 1..60).
+void expect_b3_solve_times_per_repetition_and_cycle(const fs::path& dir)
+{
+  const Csv csv = read_csv(dir / "b3_solve_times.csv");
+  ASSERT_EQ(csv.header.size(), 6U);
+  EXPECT_EQ(csv.header[0], "repeat");
+  EXPECT_EQ(csv.header[1], "cycle");
+  ASSERT_EQ(csv.rows.size(), 61U);
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    EXPECT_EQ(csv.number(r, 0), 0.0);
+    EXPECT_EQ(csv.number(r, 1), static_cast<double>(r));
+  }
+}
+
+void expect_b3_tables_to_give_the_pre_motion_plan_no_deadline(const fs::path& dir)
+{
+  const std::string summary = read_text(dir / "summary.md");
+  // The pre-motion plan has no deadline, and 60 cycles are too few for a p99 (it would be the maximum).
+  const std::size_t row = summary.find("in-house SQP, PKC (shifted warm start), incl. the pre-motion plan");
+  ASSERT_NE(row, std::string::npos);
+  const std::string line = summary.substr(row, summary.find('\n', row) - row);
+  EXPECT_NE(line.find("| n/a "), std::string::npos) << line;
+  EXPECT_EQ(line.find(" %"), std::string::npos) << line;
+}
+
+// NLopt counts function evaluations, not iterations: the table and the CSV say so.
+void expect_slsqp_evaluations_labelled_as_such(const fs::path& dir)
+{
+  const Csv csv = read_csv(dir / "b1_random_trajectories.csv");
+  EXPECT_GE(csv.column("shooting_slsqp_evaluations"), 0);
+  EXPECT_LT(csv.column("shooting_slsqp_iterations"), 0);
+  EXPECT_GE(csv.column("shooting_iterations"), 0);
+  const std::string summary = read_text(dir / "summary.md");
+  const std::size_t row = summary.find("| shooting, NLopt SLSQP (same gradients)");
+  ASSERT_NE(row, std::string::npos);
+  EXPECT_NE(summary.substr(row, summary.find('\n', row) - row).find(" evals "), std::string::npos);
+}
+
 // NaN in a *_L_impr column marks a failed solve.
 void expect_every_b1_method_solved_every_trajectory(const fs::path& dir)
 {
@@ -135,6 +190,10 @@ TEST(PkcBench, AQuickRunWritesEveryBenchmarkAndNoMethodFails)
   expect_every_table_and_the_files_it_names(dir);
   expect_every_b1_method_solved_every_trajectory(dir);
   expect_forward_differences_to_reach_the_analytic_objective(dir);
+  expect_b3_traces_sampled_at_the_same_times(dir);
+  expect_b3_solve_times_per_repetition_and_cycle(dir);
+  expect_b3_tables_to_give_the_pre_motion_plan_no_deadline(dir);
+  expect_slsqp_evaluations_labelled_as_such(dir);
   fs::remove_all(dir);
 }
 

@@ -89,6 +89,7 @@ B1Solution solve_shooting_slsqp(const B1Trajectory& tr)
   s.seconds = seconds_since(t0);
   s.ok = r.ok;
   s.iterations = r.evaluations;
+  s.counts_evaluations = true;
   s.u_nodes = controls_of(*p, x, tr.node_count);
   return s;
 }

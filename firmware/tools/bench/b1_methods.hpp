@@ -31,7 +31,8 @@ struct B1Solution {
   bool ok = false;
   std::vector<Eigen::Vector4d> u_nodes;  // one per node
   double seconds = 0.0;                  // optimisation wall time
-  int iterations = 0;
+  int iterations = 0;                    // or function evaluations, for a method that counts only those
+  bool counts_evaluations = false;       // NLopt SLSQP reports evaluations, not iterations
 };
 
 struct B1Method {

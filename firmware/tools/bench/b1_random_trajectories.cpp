@@ -82,12 +82,14 @@ std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles&
     std::vector<double> iterations;
     int wins = 0;
     int failures = 0;
+    bool counts_evaluations = false;
   };
   std::vector<Row> rows(methods.size());
   std::vector<double> idx;
   std::vector<double> guess_improvement;  // the ASC guess every method starts from, executed
   std::vector<std::vector<double>> impr_cols(methods.size());
   std::vector<std::vector<double>> trel_cols(methods.size());
+  std::vector<std::vector<double>> iteration_cols(methods.size());
   for (int seed : options.b1_seeds) {
     const B1Trajectory tr = b1_trajectory(seed);
     const double L_rmrc = b1_executed_cost(tr, {});
@@ -103,6 +105,8 @@ std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles&
       const double t_rel = sol.seconds / tr.duration;
       impr_cols[m].push_back(impr);
       trel_cols[m].push_back(t_rel);
+      iteration_cols[m].push_back(sol.iterations);
+      rows[m].counts_evaluations = sol.counts_evaluations;
       if (!sol.ok || !std::isfinite(impr)) {
         ++rows[m].failures;
         continue;
@@ -139,7 +143,7 @@ std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles&
     std::snprintf(trel, sizeof trel, "%.2e ± %.1e", st.mean, st.stddev);
     char trel_med[32];
     std::snprintf(trel_med, sizeof trel_med, "%.2e", st.median);
-    t.add_row({methods[m].name, format_pm(100 * si.mean, 100 * si.stddev, 1), trel, trel_med, format(it.mean, 1),
+    t.add_row({methods[m].name, format_pm(100 * si.mean, 100 * si.stddev, 1), trel, trel_med, format(it.mean, 1) + (rows[m].counts_evaluations ? " evals" : ""),
                methods[m].competes ? format(100.0 * rows[m].wins / n, 0) + " %" : "(baseline)",
                std::to_string(rows[m].failures)});
   }
@@ -154,6 +158,8 @@ std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles&
     cols.push_back(impr_cols[m]);
     header.push_back(methods[m].id + "_T_rel");
     cols.push_back(trel_cols[m]);
+    header.push_back(methods[m].id + (rows[m].counts_evaluations ? "_evaluations" : "_iterations"));
+    cols.push_back(iteration_cols[m]);
   }
   files.csv("b1_random_trajectories.csv", header, cols);
   md << "Data: `b1_random_trajectories.csv`.\n\n";

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <vector>
 
 namespace pkc::bench {
@@ -18,7 +19,8 @@ struct Summary {
   std::size_t count = 0;
 };
 
-// Percentile by the nearest-rank method on a sorted copy.
+// Percentile by the nearest-rank method on a sorted copy: always one of the samples, so the p99
+// of fewer than 100 samples is the maximum.
 inline double percentile(std::vector<double> sorted, double p)
 {
   if (sorted.empty()) {
@@ -27,6 +29,20 @@ inline double percentile(std::vector<double> sorted, double p)
   std::sort(sorted.begin(), sorted.end());
   const auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(sorted.size())));
   return sorted[std::min(sorted.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+// Tables print a p99 only from this many samples on; below it the nearest rank is the maximum.
+inline constexpr std::size_t kP99MinSamples = 100;
+
+// The middle sample, or the mean of the two middle ones for an even count.
+inline double median(std::vector<double> samples)
+{
+  if (samples.empty()) {
+    return 0.0;
+  }
+  std::sort(samples.begin(), samples.end());
+  const std::size_t half = samples.size() / 2;
+  return samples.size() % 2 == 1 ? samples[half] : 0.5 * (samples[half - 1] + samples[half]);
 }
 
 inline Summary summarize(const std::vector<double>& samples)
@@ -40,7 +56,7 @@ inline Summary summarize(const std::vector<double>& samples)
   std::sort(sorted.begin(), sorted.end());
   s.min = sorted.front();
   s.max = sorted.back();
-  s.median = percentile(sorted, 50.0);
+  s.median = median(sorted);
   s.p90 = percentile(sorted, 90.0);
   s.p99 = percentile(sorted, 99.0);
   double sum = 0.0;
