@@ -140,7 +140,8 @@ SessionResult run_session(Method method, CanBackend& backend, std::int64_t durat
                           std::int64_t until_ns = std::numeric_limits<std::int64_t>::max());
 
 // Reads candump logs (one per bus, or one with all buses) into one record list; false with
-// "<file>: line N: <reason>" (or the open failure) in `error`. A file without any direction
+// "<file>: line N: <reason>" (or the open failure) in `error`. As canplayer does, a line that
+// does not start with '(' holds no frame and is skipped (a comment). A file without any direction
 // suffix (plain candump -l on the bus) gets its directions from the CANopen identifiers: what the
 // master sends (NMT, SYNC, RPDOs, SDO requests) is tx, the rest rx. `dropped_frames`, if given,
 // receives the frames candump reported lost (its DROPCOUNT lines), summed over the files.

@@ -2,14 +2,17 @@
 // traffic (one candump -l log per bus, as pkc-demo --record writes them) and compares every frame
 // the master sends now with the frame it sent then. The drives' recorded frames (TPDOs,
 // heartbeats, EMCY, SDO answers) are fed back at their recorded times under a virtual clock.
-// Exit status: 0 no difference, 1 a difference, 2 bad usage or an unreadable log.
+// Exit status: 0 no difference, 1 a difference, 2 bad usage or a log that cannot be replayed
+// (unreadable, no method in its name, not the Panda's buses).
 
 #include "firmware/tools/panda_session.hpp"
+#include "hal/canopen/panda_network.hpp"
 
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -23,15 +26,76 @@ constexpr const char* kUsage =
     "\n"
     "Replays candump -l logs of a Panda session (both buses: can0 and can1, in one file or one per bus) and\n"
     "compares every frame the master sends with the recorded one. The method must be the one recorded;\n"
-    "without --method it is taken from a log name of the form <method>-<bus>.log (pkc-demo --record), else pkc.\n"
+    "without --method it is taken from the log names, <method>-<bus>.log (pkc-demo --record) or <method>.log.\n"
     "Prints 'no difference over N frames' or the first difference (time, bus, expected and sent frame).\n"
-    "Exit status: 0 no difference, 1 a difference, 2 bad usage or unreadable log.\n";
+    "Exit status: 0 no difference, 1 a difference, 2 bad usage or a log that cannot be replayed (unreadable,\n"
+    "no method in its name and no --method, interfaces other than can0 and can1).\n";
 
+// The method a log name starts with, followed by '-' or '.': "asc-planner-can0.log" and
+// "asc-planner.log" are asc-planner, not asc (the longest method name that fits wins).
 std::optional<Method> method_from_file_name(const std::filesystem::path& path)
 {
   const std::string name = path.filename().string();
-  const std::size_t dash = name.rfind('-');
-  return dash == std::string::npos ? std::nullopt : parse_method(std::string_view(name).substr(0, dash));
+  std::optional<Method> found;
+  std::size_t found_length = 0;
+  for (const Method m : kAllMethods) {
+    const std::string_view option = method_option(m);
+    if (name.size() > option.size() && name.starts_with(option) && (name[option.size()] == '-' || name[option.size()] == '.') &&
+        option.size() > found_length) {
+      found = m;
+      found_length = option.size();
+    }
+  }
+  return found;
+}
+
+// Every log names the same method; else a message for the user.
+std::optional<Method> method_from_file_names(const std::vector<std::filesystem::path>& logs, std::string& error)
+{
+  std::optional<Method> method;
+  for (const std::filesystem::path& log : logs) {
+    const std::optional<Method> m = method_from_file_name(log);
+    if (!m) {
+      error = "cannot tell the method from the log name '" + log.filename().string() +
+              "' (<method>-<bus>.log or <method>.log, method one of rmrc, asc, asc-planner, pkc, pkc-nullspace); "
+              "give it with --method";
+      return std::nullopt;
+    }
+    if (method && *m != *method) {
+      error = std::string("the log names give two methods, ") + method_option(*method) + " and " + method_option(*m) +
+              "; give the recorded one with --method";
+      return std::nullopt;
+    }
+    method = m;
+  }
+  return method;
+}
+
+// The interfaces in the log that are not one of the Panda's buses, or a bus the log lacks:
+// either way the drives could not come up, which is the input's fault, not a difference.
+bool has_the_panda_buses(const std::vector<pkc::hal::CandumpRecord>& log, std::string& error)
+{
+  std::set<std::string> found;
+  for (const pkc::hal::CandumpRecord& r : log) {
+    found.insert(r.interface);
+  }
+  std::set<std::string> panda;
+  for (const pkc::hal::canopen::BusConfig& bus : pkc::hal::canopen::kPandaBuses) {
+    panda.insert(bus.name);
+  }
+  if (found == panda) {
+    return true;
+  }
+  auto listed = [](const std::set<std::string>& names) {
+    std::string out;
+    for (const std::string& name : names) {
+      out += (out.empty() ? "" : ", ") + name;
+    }
+    return out;
+  };
+  error = "the logs hold the interfaces " + listed(found) + "; a Panda replay needs exactly " + listed(panda) +
+          " (rename the interfaces in the log)";
+  return false;
 }
 
 double seconds(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
@@ -65,11 +129,15 @@ int main(int argc, char** argv)
     std::fputs(kUsage, stderr);
     return 2;
   }
+  std::string error;
   if (!method) {
-    method = method_from_file_name(logs.front()).value_or(Method::pkc);
+    method = method_from_file_names(logs, error);
+    if (!method) {
+      std::fprintf(stderr, "pkc-replay: %s\n", error.c_str());
+      return 2;
+    }
   }
   std::vector<pkc::hal::CandumpRecord> log;
-  std::string error;
   std::uint64_t dropped = 0;
   if (!read_logs(logs, log, error, &dropped)) {
     std::fprintf(stderr, "pkc-replay: %s\n", error.c_str());
@@ -83,6 +151,10 @@ int main(int argc, char** argv)
   }
   if (log.empty()) {
     std::fprintf(stderr, "pkc-replay: the logs hold no frames\n");
+    return 2;
+  }
+  if (!has_the_panda_buses(log, error)) {
+    std::fprintf(stderr, "pkc-replay: %s\n", error.c_str());
     return 2;
   }
   const ReplayResult r = replay_session(*method, log);

@@ -221,7 +221,90 @@ TEST_F(ReplayTest, CandumpDropNoticesAreSkippedAndSummedOverTheLogs)
   EXPECT_EQ(dropped, 3U);
 }
 
+// can-utils canplayer.c reads only lines that start with '(' and skips the others as comments.
+TEST_F(ReplayTest, LinesThatDoNotStartWithAParenthesisAreSkippedAsCanplayerDoes)
+{
+  const fs::path file = dir_ / "commented-can0.log";
+  write_lines(file, {"# recorded on the test rig", "(0000000000.021000) can0 701#00 R", "comment: the arm was homed",
+                     " (0000000000.021500) can0 704#00 R", "DROPCOUNT: dropped 2 CAN frames on 'can0' socket (total drops 2)",
+                     "(0000000000.022000) can0 702#00 R"});
+  std::vector<hal::CandumpRecord> log;
+  std::string error;
+  std::uint64_t dropped = 0;
+  const std::vector<fs::path> files{file};
+  ASSERT_TRUE(read_logs(files, log, error, &dropped)) << error;
+  ASSERT_EQ(log.size(), 2U);
+  EXPECT_EQ(log[0].frame.id, 0x701U);
+  EXPECT_EQ(log[1].frame.id, 0x702U);
+  EXPECT_EQ(dropped, 2U);
+}
+
 #ifdef PKC_REPLAY_EXECUTABLE
+// The method in a log name is the longest method name it starts with; a name with none is an
+// input error, not a guess.
+TEST_F(ReplayTest, TheToolTakesTheLongestMethodNameFromTheLogNames)
+{
+  for (const Method method : {Method::asc_planner, Method::pkc_nullspace}) {
+    SCOPED_TRACE(method_option(method));
+    const std::vector<fs::path> files = record(method);
+    const CommandResult r = run_command(std::string(PKC_REPLAY_EXECUTABLE) + " " + files[0].string() + " " +
+                                        files[1].string());
+    EXPECT_EQ(r.exit_status, 0) << r.output;
+    EXPECT_NE(r.output.find(std::string("pkc-replay: ") + method_label(method) + ", "), std::string::npos) << r.output;
+    // One combined log named <method>.log.
+    const fs::path combined = dir_ / (std::string(method_option(method)) + ".log");
+    std::vector<std::string> lines = lines_of(files[0]);
+    for (const std::string& line : lines_of(files[1])) {
+      lines.push_back(line);
+    }
+    write_lines(combined, lines);
+    const CommandResult one = run_command(std::string(PKC_REPLAY_EXECUTABLE) + " " + combined.string());
+    EXPECT_EQ(one.exit_status, 0) << one.output;
+    EXPECT_NE(one.output.find(std::string("pkc-replay: ") + method_label(method) + ", "), std::string::npos)
+        << one.output;
+  }
+}
+
+TEST_F(ReplayTest, TheToolRefusesALogNameWithoutAMethodWithStatusTwo)
+{
+  const std::vector<fs::path> files = record(Method::pkc);
+  const fs::path renamed = dir_ / "candump-2024-01-01_120000.log";
+  fs::rename(files[0], renamed);
+  const CommandResult r = run_command(std::string(PKC_REPLAY_EXECUTABLE) + " " + renamed.string() + " " +
+                                      files[1].string());
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("pkc-replay: cannot tell the method from the log name 'candump-2024-01-01_120000.log'"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("--method"), std::string::npos) << r.output;
+  const CommandResult given = run_command(std::string(PKC_REPLAY_EXECUTABLE) + " --method pkc " + renamed.string() +
+                                          " " + files[1].string());
+  EXPECT_EQ(given.exit_status, 0) << given.output;
+}
+
+TEST_F(ReplayTest, TheToolRefusesLogsOfOtherInterfacesWithStatusTwoAndNamesThem)
+{
+  const std::vector<fs::path> files = record(Method::asc);
+  for (const fs::path& file : files) {
+    std::vector<std::string> lines = lines_of(file);
+    for (std::string& line : lines) {
+      const std::size_t bus = line.find(" can");
+      ASSERT_NE(bus, std::string::npos) << line;
+      line.replace(bus, 4, " vcan");
+    }
+    write_lines(file, lines);
+  }
+  const CommandResult r = run_command(std::string(PKC_REPLAY_EXECUTABLE) + " " + files[0].string() + " " +
+                                      files[1].string());
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("pkc-replay: the logs hold the interfaces vcan0, vcan1; a Panda replay needs exactly can0, "
+                          "can1"),
+            std::string::npos)
+      << r.output;
+  const CommandResult one_bus = run_command(std::string(PKC_REPLAY_EXECUTABLE) + " --method asc " + files[0].string());
+  EXPECT_EQ(one_bus.exit_status, 2) << one_bus.output;
+}
+
 TEST_F(ReplayTest, TheToolExitsCleanlyWithStatusTwoOnAMalformedLine)
 {
   const fs::path file = dir_ / "broken-can0.log";
