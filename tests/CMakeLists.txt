@@ -29,5 +29,8 @@ if(PKC_BUILD_CORE_CHECK)
   add_test(NAME CoreCrossCompile.CheckerRejectsEigenLdlt
     COMMAND ${PROJECT_SOURCE_DIR}/toolchain/check-core-symbols ${EIGEN3_INCLUDE_DIR} ${PROJECT_SOURCE_DIR}
             ${CMAKE_CURRENT_SOURCE_DIR}/support/ldlt_probe.cpp)
-  set_tests_properties(CoreCrossCompile.CheckerRejectsEigenLdlt PROPERTIES WILL_FAIL TRUE)
+  # Passes on the checker's rejection of the probe's heap symbols only, not on any failure (a
+  # missing compiler, a probe that no longer compiles).
+  set_tests_properties(CoreCrossCompile.CheckerRejectsEigenLdlt PROPERTIES
+    PASS_REGULAR_EXPRESSION "FAIL tests/support/ldlt_probe\\.cpp: references [^\n]*malloc")
 endif()
