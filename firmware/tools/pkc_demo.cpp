@@ -1,11 +1,13 @@
 // Loopback-simulation demo for the Panda: the panda-manipulability scenario
 // (shared/spec/scenarios.md) for 6 s on the deterministic executive, with the servo talking
 // CiA 402 over two simulated CAN FD buses to seven simulated drives (hal/sim), once each with
-// RMRC, servo-side ASC (k = 50), the MPC running the ASC planner and the MPC running the PKC.
+// RMRC, servo-side ASC (k = 50), the MPC running the ASC planner, the MPC running the PKC and the
+// MPC running the PKC in nullspace coordinates.
 // Prints one row per run: manipulability, task tracking error (from the measured joint
 // positions), fallbacks, deadline misses and the servo/MPC execution-time statistics of this
 // machine. --report writes them (with histograms) to a file, --record the CAN traffic.
 
+#include "firmware/executive/schedule.hpp"
 #include "firmware/tools/panda_session.hpp"
 #include "firmware/tools/run_report.hpp"
 
@@ -34,6 +36,8 @@ constexpr const char* kUsage =
     "  --record DIR      write one candump -l log per bus and method: DIR/<method>-can0.log, DIR/<method>-can1.log\n"
     "                    (replay them with pkc-replay --method <method> DIR/<method>-can*.log)\n";
 
+constexpr double kServoPeriodS = static_cast<double>(pkc::firmware::default_schedule().minor_frame_ns) * 1e-9;
+
 struct Options {
   std::vector<Method> methods;
   double duration_s = 6.0;
@@ -59,8 +63,10 @@ bool parse(int argc, char** argv, Options& o)
     } else if (arg == "--duration" && has_value) {
       char* end = nullptr;
       o.duration_s = std::strtod(argv[++i], &end);
-      if (end == argv[i] || *end != '\0' || !(o.duration_s > 0.0) || o.duration_s > 3600.0) {
-        std::fprintf(stderr, "pkc-demo: --duration needs seconds in (0, 3600], got '%s'\n", argv[i]);
+      // At least one servo tick: a shorter duration rounds to zero ticks and would run nothing.
+      if (end == argv[i] || *end != '\0' || !(o.duration_s >= kServoPeriodS) || o.duration_s > 3600.0) {
+        std::fprintf(stderr, "pkc-demo: --duration needs seconds in [%g, 3600] (at least one servo period), got '%s'\n",
+                     kServoPeriodS, argv[i]);
         return false;
       }
     } else if (arg == "--report" && has_value) {

@@ -11,8 +11,9 @@ pkc_add_test(firmware_pkc_planner_test SOURCES pkc_planner_test.cpp LIBS pkc_fir
 pkc_add_test(firmware_command_integrator_test SOURCES command_integrator_test.cpp LIBS pkc_firmware)
 if(TARGET pkc_panda_session)
   pkc_add_test(firmware_replay_test SOURCES replay_test.cpp LIBS pkc_panda_session)
-  target_compile_definitions(firmware_replay_test PRIVATE PKC_REPLAY_EXECUTABLE="$<TARGET_FILE:pkc-replay>")
-  add_dependencies(firmware_replay_test pkc-replay)
+  target_compile_definitions(firmware_replay_test PRIVATE PKC_REPLAY_EXECUTABLE="$<TARGET_FILE:pkc-replay>"
+    PKC_DEMO_EXECUTABLE="$<TARGET_FILE:pkc-demo>")
+  add_dependencies(firmware_replay_test pkc-replay pkc-demo)
   find_package(nlohmann_json 3 REQUIRED)
   pkc_add_test(firmware_run_report_test SOURCES run_report_test.cpp LIBS pkc_panda_session nlohmann_json::nlohmann_json)
 endif()

@@ -329,5 +329,20 @@ TEST_F(ReplayTest, TheToolSaysNoDifferenceOrPrintsTheFirstOneAndExitsNonZero)
 }
 #endif
 
+#ifdef PKC_DEMO_EXECUTABLE
+// Shorter than one 1 ms servo period rounds to zero ticks: nothing would run.
+TEST(PkcDemo, ADurationShorterThanOneServoPeriodIsRefused)
+{
+  for (const char* duration : {"1e-10", "0.0009", "0", "-1", "3601", "abc"}) {
+    const CommandResult r = run_command(std::string(PKC_DEMO_EXECUTABLE) + " --method rmrc --duration " + duration);
+    EXPECT_EQ(r.exit_status, 2) << duration << "\n" << r.output;
+    EXPECT_NE(r.output.find("pkc-demo: --duration needs seconds in [0.001, 3600]"), std::string::npos)
+        << duration << "\n" << r.output;
+  }
+  const CommandResult one_tick = run_command(std::string(PKC_DEMO_EXECUTABLE) + " --method rmrc --duration 0.001");
+  EXPECT_EQ(one_tick.exit_status, 0) << one_tick.output;
+}
+#endif
+
 }  // namespace
 }  // namespace pkc::tools
