@@ -30,7 +30,9 @@ TEST(NullspacePlan, StartsWithEveryControlZero)
 {
   alignas(Plan) std::array<unsigned char, sizeof(Plan)> storage;
   storage.fill(0xFF);
-  const Plan* plan = new (storage.data()) Plan();
+  // Default-initialised, as `Plan p;` is: value-initialisation (`Plan()`) would zero the storage
+  // first whatever the member initialiser does.
+  const Plan* plan = new (storage.data()) Plan;
   for (const Eigen::Vector2d& u : plan->u) {
     EXPECT_TRUE(u.isZero(0.0));
   }

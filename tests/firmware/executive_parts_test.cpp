@@ -23,7 +23,7 @@ TEST(Schedule, RejectsAPeriodOffTheMinorFrameGrid)
 {
   Schedule s = default_schedule();
   s.tasks[1].period_ns = 100'500'000;
-  EXPECT_NE(s.validate(), ScheduleStatus::ok);
+  EXPECT_EQ(s.validate(), ScheduleStatus::period_not_on_minor_grid);
 }
 
 TEST(Schedule, RejectsAnMpcWithPriorityOverTheServo)

@@ -272,6 +272,7 @@ TEST(SafetyMonitor, ASingularConfigurationTriggersTheControlledStop)
   ASSERT_EQ(servo->start(0), ServoStartStatus::ok);
   servo->tick(0);
   EXPECT_EQ(servo->stop_reason(), StopReason::singular);
+  ASSERT_EQ(arm.writes(), 1U);  // the stop's hold was sent: the arm's initial targets are zero too
   for (const hal::JointTarget& target : arm.last_targets()) {
     EXPECT_EQ(target.position, 0.0);
     EXPECT_EQ(target.velocity, 0.0);

@@ -162,12 +162,22 @@ TEST(CollisionAvoidance, MovingObstacleCostEqualsTheStaticCostAtItsPredictedPosi
   std::mt19937_64 rng(34);
   const Eigen::Matrix<double, 7, 1> q = random_configuration(model, rng);
   const CollisionWorld<4, 8> moving = obstacles_near_links(model, q, rng);
+  // The predicted world is built by hand, each shape moved by v t, not by Obstacle::at, which is
+  // what the cost under test calls.
   CollisionWorld<4, 8> predicted;
+  int moving_count = 0;
   for (int j = 0; j < moving.obstacle_count(); ++j) {
-    Obstacle o = moving.obstacle(j).at(1.3);
+    Obstacle o = moving.obstacle(j);
+    const Eigen::Vector3d shift = 1.3 * o.velocity;
+    moving_count += o.velocity.norm() > 0.0 ? 1 : 0;
+    o.sphere.centre += shift;
+    o.capsule.a += shift;
+    o.capsule.b += shift;
+    o.box.centre += shift;
     o.velocity.setZero();
     ASSERT_EQ(predicted.add(o), collision::WorldStatus::ok);
   }
+  ASSERT_GT(moving_count, 0);
   Eigen::Matrix<double, 7, 1> g_moving;
   Eigen::Matrix<double, 7, 1> g_predicted;
   const CollisionAvoidanceSettings settings;

@@ -40,6 +40,9 @@ TEST(Obstacle, MovesAlongItsVelocityOverTheHorizon)
   const Obstacle c = Obstacle::of(Capsule{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, 0.1}, v).at(2.0);
   EXPECT_TRUE(c.capsule.a.isApprox(Eigen::Vector3d(0.2, -0.4, 0.0)));
   EXPECT_TRUE(c.capsule.b.isApprox(Eigen::Vector3d(0.2, -0.4, 1.0)));
+  const Obstacle s = Obstacle::of(Sphere{{0.3, 0.2, 0.1}, 0.05}, v).at(0.5);
+  EXPECT_TRUE(s.sphere.centre.isApprox(Eigen::Vector3d(0.35, 0.1, 0.1)));
+  EXPECT_EQ(s.sphere.radius, 0.05);
 }
 
 TEST(Obstacle, StaticObstacleStaysPut)

@@ -72,6 +72,17 @@ B3Run run_b3(InitialGuess guess)
   return run;
 }
 
+// Largest difference of any joint at any servo step between two runs' executed motions.
+double max_joint_deviation(const B3Run& a, const B3Run& b)
+{
+  EXPECT_EQ(a.trace.size(), b.trace.size());
+  double deviation = 0.0;
+  for (std::size_t i = 0; i < std::min(a.trace.size(), b.trace.size()); ++i) {
+    deviation = std::max(deviation, std::abs(a.trace[i] - b.trace[i]));
+  }
+  return deviation;
+}
+
 TEST(PredictiveControllerB3, KeepsManipulabilityFarAboveRmrcAndAsc)
 {
   const B3Run run = run_b3(InitialGuess::shifted_previous);
@@ -89,6 +100,9 @@ TEST(PredictiveControllerB3, AscInitialGuessReachesTheSameMotion)
   const B3Run asc = run_b3(InitialGuess::asc);
   EXPECT_EQ(asc.stats.failed_solves, 0);
   EXPECT_NEAR(asc.m_min / asc.m0, shifted.m_min / shifted.m0, 0.01);
+  // Measured 1.5e-3 rad: the two guesses reach the same optimum of every horizon to the SQP's
+  // tolerance; a different local optimum would part by tenths of a radian.
+  EXPECT_LT(max_joint_deviation(asc, shifted), 1e-2);
 }
 
 // One variable per node instead of seven: the restriction to the nullspace at each horizon's
@@ -100,6 +114,7 @@ TEST(PredictiveControllerB3, InNullspaceCoordinatesExecutesTheSameMotion)
   EXPECT_EQ(nullspace.stats.failed_solves, 0);
   EXPECT_EQ(nullspace.continuity_violations, 0);
   EXPECT_NEAR(nullspace.m_min / nullspace.m0, joint_space.m_min / joint_space.m0, 1e-3);
+  EXPECT_LT(max_joint_deviation(nullspace, joint_space), 1e-2);  // measured 1.7e-3 rad
   EXPECT_LT(nullspace.max_task_error, 2e-3);
   EXPECT_LE(nullspace.max_speed_ratio, 1.0 + 1e-3);
 }

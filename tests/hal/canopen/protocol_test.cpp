@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <initializer_list>
+
 namespace pkc::hal::canopen {
 namespace {
 
@@ -198,26 +200,120 @@ TEST(ErrorFrames, AreNeverDecodedAsCanopenMessages)
   EXPECT_TRUE(decode_heartbeat(beat, node, state));
 }
 
-TEST(SetupSequence, MapsPdosInTheCia301Order)
+// Every step of a setup sequence, written from CiA 301 and CiA 402 rather than from od::, so that
+// a wrong object index shows here even though the simulated drive shares the constants.
+struct ExpectedStep {
+  bool upload;
+  std::uint16_t index;
+  std::uint8_t subindex;
+  std::uint8_t size;
+  std::uint32_t value;
+};
+
+void expect_sequence(const SetupSequence& steps, std::size_t count, std::initializer_list<ExpectedStep> expected)
+{
+  ASSERT_EQ(count, expected.size());
+  std::size_t i = 0;
+  for (const ExpectedStep& e : expected) {
+    EXPECT_EQ(steps[i].upload, e.upload) << "step " << i;
+    EXPECT_EQ(steps[i].index, e.index) << "step " << i;
+    EXPECT_EQ(steps[i].subindex, e.subindex) << "step " << i;
+    EXPECT_EQ(steps[i].size, e.size) << "step " << i;
+    EXPECT_EQ(steps[i].value, e.value) << "step " << i;
+    ++i;
+  }
+}
+
+TEST(SetupSequence, MapsPdosInTheCia301OrderOnCanFd)
 {
   SetupSequence steps;
-  const std::size_t count = build_setup_sequence(PdoLayout::fd, 1, CycleTiming{}, steps);
-  ASSERT_EQ(count, 23u);  // 5 + RPDO1 8 + RPDO2 off 1 + TPDO1 8 + TPDO2 off 1
-  EXPECT_EQ(steps[0].index, od::kProducerHeartbeatTime);
-  EXPECT_EQ(steps[1].index, od::kModesOfOperation);
-  EXPECT_EQ(steps[1].value, 8u);
-  EXPECT_TRUE(steps[2].upload);
-  // RPDO1: off, sync type, count 0, three entries, count 3, on.
-  EXPECT_EQ(steps[5].index, 0x1400);
-  EXPECT_EQ(steps[5].value, 0x80000201u);
-  EXPECT_EQ(steps[7].index, 0x1600);
-  EXPECT_EQ(steps[7].value, 0u);
-  EXPECT_EQ(steps[8].value, 0x60400010u);
-  EXPECT_EQ(steps[11].value, 3u);
-  EXPECT_EQ(steps[12].value, 0x201u);
-  CycleTiming odd;
-  odd.cycle_ns = 1'234'567;
-  EXPECT_EQ(build_setup_sequence(PdoLayout::fd, 1, odd, steps), 0u);
+  CycleTiming timing;
+  timing.heartbeat_period_ms = 10;
+  const std::size_t count = build_setup_sequence(PdoLayout::fd, 3, timing, steps);
+  expect_sequence(steps, count,
+                  {
+                      {false, 0x1017, 0, 2, 10},          // producer heartbeat time [ms]
+                      {false, 0x6060, 0, 1, 8},           // modes of operation: cyclic sync. position
+                      {true, 0x6061, 0, 1, 8},            // its display confirms it
+                      {false, 0x60C2, 1, 1, 1},           // interpolation time period: 1
+                      {false, 0x60C2, 2, 1, 0xFD},        // x 10^-3 s
+                      {false, 0x1400, 1, 4, 0x80000203},  // RPDO1 off (bit 31) while it is mapped
+                      {false, 0x1400, 2, 1, 1},           // synchronous, every SYNC
+                      {false, 0x1600, 0, 1, 0},           // mapping count 0 before the entries
+                      {false, 0x1600, 1, 4, 0x60400010},  // controlword, 16 bit
+                      {false, 0x1600, 2, 4, 0x607A0020},  // target position, 32 bit
+                      {false, 0x1600, 3, 4, 0x60B10020},  // velocity offset, 32 bit
+                      {false, 0x1600, 0, 1, 3},
+                      {false, 0x1400, 1, 4, 0x203},       // RPDO1 on at 0x200 + node
+                      {false, 0x1401, 1, 4, 0x80000303},  // RPDO2 off
+                      {false, 0x1800, 1, 4, 0x80000183},  // TPDO1 off while it is mapped
+                      {false, 0x1800, 2, 1, 1},
+                      {false, 0x1A00, 0, 1, 0},
+                      {false, 0x1A00, 1, 4, 0x60410010},  // statusword, 16 bit
+                      {false, 0x1A00, 2, 4, 0x60640020},  // position actual value, 32 bit
+                      {false, 0x1A00, 3, 4, 0x606C0020},  // velocity actual value, 32 bit
+                      {false, 0x1A00, 0, 1, 3},
+                      {false, 0x1800, 1, 4, 0x183},       // TPDO1 on at 0x180 + node
+                      {false, 0x1801, 1, 4, 0x80000283},  // TPDO2 off
+                  });
+}
+
+TEST(SetupSequence, MapsVelocityIntoASecondTpdoOnClassicCan)
+{
+  SetupSequence steps;
+  CycleTiming timing;
+  timing.cycle_ns = 2'000'000;
+  timing.heartbeat_period_ms = 25;
+  const std::size_t count = build_setup_sequence(PdoLayout::classic, 1, timing, steps);
+  expect_sequence(steps, count,
+                  {
+                      {false, 0x1017, 0, 2, 25},
+                      {false, 0x6060, 0, 1, 8},
+                      {true, 0x6061, 0, 1, 8},
+                      {false, 0x60C2, 1, 1, 2},
+                      {false, 0x60C2, 2, 1, 0xFD},
+                      {false, 0x1400, 1, 4, 0x80000201},
+                      {false, 0x1400, 2, 1, 1},
+                      {false, 0x1600, 0, 1, 0},
+                      {false, 0x1600, 1, 4, 0x60400010},
+                      {false, 0x1600, 2, 4, 0x607A0020},
+                      {false, 0x1600, 0, 1, 2},
+                      {false, 0x1400, 1, 4, 0x201},
+                      {false, 0x1401, 1, 4, 0x80000301},
+                      {false, 0x1800, 1, 4, 0x80000181},
+                      {false, 0x1800, 2, 1, 1},
+                      {false, 0x1A00, 0, 1, 0},
+                      {false, 0x1A00, 1, 4, 0x60410010},
+                      {false, 0x1A00, 2, 4, 0x60640020},
+                      {false, 0x1A00, 0, 1, 2},
+                      {false, 0x1800, 1, 4, 0x181},
+                      {false, 0x1801, 1, 4, 0x80000281},  // TPDO2 (0x280 + node): velocity actual
+                      {false, 0x1801, 2, 1, 1},
+                      {false, 0x1A01, 0, 1, 0},
+                      {false, 0x1A01, 1, 4, 0x606C0020},
+                      {false, 0x1A01, 0, 1, 1},
+                      {false, 0x1801, 1, 4, 0x281},
+                  });
+}
+
+TEST(SetupSequence, WritesTheInterpolationPeriodAsMantissaAndPowerOfTen)
+{
+  // 0x60C2: sub 1 the period's digits (u8), sub 2 its power of ten (i8), so 250 us is 250 x 10^-6
+  // and 5 ms is 5 x 10^-3; a period neither expresses exactly is refused.
+  SetupSequence steps;
+  CycleTiming timing;
+  timing.cycle_ns = 250'000;
+  ASSERT_GT(build_setup_sequence(PdoLayout::fd, 1, timing, steps), 4u);
+  EXPECT_EQ(steps[3].value, 250u);
+  EXPECT_EQ(steps[4].value, 0xFAu);  // -6
+  timing.cycle_ns = 5'000'000;
+  ASSERT_GT(build_setup_sequence(PdoLayout::fd, 1, timing, steps), 4u);
+  EXPECT_EQ(steps[3].value, 5u);
+  EXPECT_EQ(steps[4].value, 0xFDu);  // -3
+  timing.cycle_ns = 1'234'567;
+  EXPECT_EQ(build_setup_sequence(PdoLayout::fd, 1, timing, steps), 0u);
+  timing.cycle_ns = 300'000'000;  // 300 ms: more digits than a u8 holds at 10^-3
+  EXPECT_EQ(build_setup_sequence(PdoLayout::fd, 1, timing, steps), 0u);
 }
 
 }  // namespace
