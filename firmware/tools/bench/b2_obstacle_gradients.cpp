@@ -129,16 +129,21 @@ private:
 };
 
 // One solve from x0, timed `repeat` times from scratch; seconds and evaluation_seconds are medians
-// (the solves are deterministic, so every repetition returns the same iterate).
+// (the solves are deterministic, so every repetition returns the same iterate). One solver object
+// serves every repetition (solve() restarts it cold), after one untimed solve: a solver allocated
+// per repetition paid the first touch of its megabyte of pages inside the timing, 2-3 ms here
+// when B2 ran alone (5x instead of 17x), while the firmware's solver is allocated once and locked.
 template <typename Problem, typename Wrapped>
 Outcome solve(Problem& problem, Wrapped& solved_problem, const typename Problem::X& x0, int iterations, int repeat)
 {
   std::vector<double> seconds;
   std::vector<double> evaluation_seconds;
   Outcome o;
+  auto solver = std::make_unique<optim::SqpSolver<TimedEvaluations<Wrapped>>>(settings(iterations));
+  TimedEvaluations<Wrapped> warm_up(solved_problem);
+  solver->solve(warm_up, x0);
   for (int r = 0; r < repeat; ++r) {
     TimedEvaluations<Wrapped> timed(solved_problem);
-    auto solver = std::make_unique<optim::SqpSolver<TimedEvaluations<Wrapped>>>(settings(iterations));
     const auto t0 = std::chrono::steady_clock::now();
     solver->solve(timed, x0);
     seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
