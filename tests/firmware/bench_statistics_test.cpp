@@ -33,13 +33,20 @@ TEST(BenchStatistics, NoSamplesSummarizeToZero)
   EXPECT_EQ(s.p99, 0.0);
 }
 
+// The samples 1, 2, ..., n.
+std::vector<double> one_to(int n)
+{
+  std::vector<double> samples;
+  for (int i = 1; i <= n; ++i) {
+    samples.push_back(i);
+  }
+  return samples;
+}
+
 // Nearest rank: the smallest sample with at least p % of the samples at or below it.
 TEST(BenchStatistics, PercentilesAreNearestRankSamples)
 {
-  std::vector<double> hundred;
-  for (int i = 1; i <= 100; ++i) {
-    hundred.push_back(i);
-  }
+  const std::vector<double> hundred = one_to(100);
   EXPECT_EQ(percentile(hundred, 90.0), 90.0);
   EXPECT_EQ(percentile(hundred, 99.0), 99.0);
   const Summary s = summarize(hundred);
@@ -52,10 +59,7 @@ TEST(BenchStatistics, PercentilesAreNearestRankSamples)
 // Why the tables print no p99 below kP99MinSamples: there it is the maximum.
 TEST(BenchStatistics, TheP99OfFewerThanAHundredSamplesIsTheMaximum)
 {
-  std::vector<double> sixty;
-  for (int i = 1; i <= 60; ++i) {
-    sixty.push_back(i);
-  }
+  const std::vector<double> sixty = one_to(60);
   EXPECT_EQ(summarize(sixty).p99, summarize(sixty).max);
   EXPECT_EQ(kP99MinSamples, 100U);
 }
