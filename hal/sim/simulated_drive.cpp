@@ -74,8 +74,10 @@ SimulatedDrive::SimulatedDrive(const SimulatedDriveConfig& config, CanPort& port
   };
   dictionary_.insert(dictionary_.end(), profile.begin(), profile.end());
   if (config.has_interpolation_period) {
-    dictionary_.push_back({od::kInterpolationTimePeriod, 1, 1, true, false, 1, 1});
-    dictionary_.push_back({od::kInterpolationTimePeriod, 2, 1, true, false, 0xFD, 0xFD});  // 1 x 10^-3 s
+    const std::uint32_t value = config.interpolation_period_value;
+    const auto exponent = static_cast<std::uint8_t>(config.interpolation_period_exponent);
+    dictionary_.push_back({od::kInterpolationTimePeriod, 1, 1, true, false, value, value});
+    dictionary_.push_back({od::kInterpolationTimePeriod, 2, 1, true, false, exponent, exponent});
   }
   segment_from_ = segment_to_ = q_;
 }

@@ -35,6 +35,8 @@ struct SimulatedDriveConfig {
   std::int64_t boot_delay_ns = 20'000'000;
   std::int64_t physics_step_ns = 50'000;
   bool has_interpolation_period = true;  // false: 0x60C2 missing (drives without CSP support)
+  std::uint8_t interpolation_period_value = 1;      // 0x60C2 at power-on: value x 10^exponent s
+  std::int8_t interpolation_period_exponent = -3;
 };
 
 class SimulatedDrive {

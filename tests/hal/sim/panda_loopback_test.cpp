@@ -219,6 +219,22 @@ std::vector<SentRpdo> tick_and_collect_rpdos(PandaRig& rig)
   return rpdos;
 }
 
+// Drives shipped for another cycle (20 x 10^-4 s = 2 ms) hold the master's 1 ms after setup, so
+// the check sees the master's write, not the simulated drive's power-on value.
+TEST(PandaLoopbackSetup, SetsTheInterpolationPeriodOfDrivesShippedForAnotherCycle)
+{
+  PandaRig rig([](std::size_t, sim::SimulatedDriveConfig& config) {
+    config.interpolation_period_value = 20;
+    config.interpolation_period_exponent = -4;
+  });
+  ASSERT_EQ(rig.network.drive(0).object(canopen::od::kInterpolationTimePeriod, 1), 20u);
+  ASSERT_TRUE(rig.bring_up());
+  for (std::size_t i = 0; i < kPandaJoints; ++i) {
+    EXPECT_EQ(rig.network.drive(i).object(canopen::od::kInterpolationTimePeriod, 1), 1u) << "joint " << i;
+    EXPECT_EQ(rig.network.drive(i).object(canopen::od::kInterpolationTimePeriod, 2), 0xFDu) << "joint " << i;
+  }
+}
+
 // A servo restart (start() again) while the drives stay powered in operation enabled, every joint
 // away from 0: until a drive has reported its statusword the master sends it only SYNCs, so it
 // never sees controlword 0x0000 (disable voltage) nor a target of 0, and an enable requested with
