@@ -426,32 +426,15 @@ bool read_logs(std::span<const std::filesystem::path> files, std::vector<hal::Ca
       return false;
     }
     const std::size_t first = log.size();
-    std::string line;
-    std::size_t number = 0;
-    hal::CandumpRecord record;
-    while (std::getline(in, line)) {
-      ++number;
-      const hal::CandumpLineResult parsed = hal::parse_candump_line(line, record);
-      if (parsed.status == hal::CandumpLineStatus::drop_count) {
-        if (dropped_frames != nullptr) {
-          *dropped_frames += parsed.dropped_frames;
-        }
-        continue;
-      }
-      // canplayer (can-utils canplayer.c) reads only lines that start with '(' and skips the rest
-      // as comments, so a log it plays may hold them.
-      if (!line.starts_with('(')) {
-        continue;
-      }
-      if (parsed.status == hal::CandumpLineStatus::malformed) {
-        error = path.string() + ": line " + std::to_string(number) + ": " + parsed.message;
-        return false;
-      }
-      log.push_back(record);
-    }
-    if (in.bad()) {
-      error = path.string() + ": line " + std::to_string(number + 1) + ": the stream failed while reading";
+    // canplayer (can-utils canplayer.c) reads only lines that start with '(' and skips the rest
+    // as comments, so a log it plays may hold them.
+    const hal::CandumpReadResult read = hal::read_candump_log(in, log, hal::CandumpOtherLines::skipped);
+    if (read.status != hal::CandumpReadStatus::end_of_log) {
+      error = path.string() + ": " + (read.message.empty() ? std::string("read error") : read.message);
       return false;
+    }
+    if (dropped_frames != nullptr) {
+      *dropped_frames += read.dropped_frames;
     }
     const auto file_records = std::span(log).subspan(first);
     const bool has_directions = std::any_of(file_records.begin(), file_records.end(), [](const hal::CandumpRecord& r) {

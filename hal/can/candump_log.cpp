@@ -380,11 +380,15 @@ CandumpReadResult CandumpReader::next(CandumpRecord& record)
   while (std::getline(in_, line_)) {
     ++line_number_;
     CandumpLineResult parsed = parse_candump_line(line_, record);
-    if (parsed.status == CandumpLineStatus::record) {
-      return {CandumpReadStatus::record, line_number_, {}, dropped_frames_};
-    }
     if (parsed.status == CandumpLineStatus::drop_count) {
       dropped_frames_ += parsed.dropped_frames;
+      continue;
+    }
+    if (other_lines_ == CandumpOtherLines::skipped && !line_.starts_with('(')) {
+      continue;
+    }
+    if (parsed.status == CandumpLineStatus::record) {
+      return {CandumpReadStatus::record, line_number_, {}, dropped_frames_};
     }
     if (parsed.status == CandumpLineStatus::malformed) {
       return {CandumpReadStatus::malformed, line_number_,
@@ -398,9 +402,10 @@ CandumpReadResult CandumpReader::next(CandumpRecord& record)
   return {CandumpReadStatus::end_of_log, line_number_, {}, dropped_frames_};
 }
 
-CandumpReadResult read_candump_log(std::istream& in, std::vector<CandumpRecord>& records)
+CandumpReadResult read_candump_log(std::istream& in, std::vector<CandumpRecord>& records,
+                                   CandumpOtherLines other_lines)
 {
-  CandumpReader reader(in);
+  CandumpReader reader(in, other_lines);
   CandumpRecord record;
   while (true) {
     CandumpReadResult result = reader.next(record);

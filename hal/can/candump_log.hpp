@@ -68,21 +68,31 @@ struct CandumpReadResult {
   std::uint64_t dropped_frames = 0;  // sum of the DROPCOUNT notices read so far
 };
 
+// A line that does not start with '(' and is no DROPCOUNT notice: parsed like any other (so a
+// frame line that lost its timestamp is malformed), or skipped unread, as can-utils' canplayer
+// skips every line whose first character is not '('.
+enum class CandumpOtherLines : std::uint8_t { parsed, skipped };
+
 // Reads records one at a time, skipping blank lines and counting DROPCOUNT notices.
 class CandumpReader {
 public:
-  explicit CandumpReader(std::istream& in) : in_(in) {}
+  explicit CandumpReader(std::istream& in, CandumpOtherLines other_lines = CandumpOtherLines::parsed)
+      : in_(in), other_lines_(other_lines)
+  {
+  }
   CandumpReadResult next(CandumpRecord& record);
 
 private:
   std::istream& in_;
+  CandumpOtherLines other_lines_;
   std::string line_;
   std::size_t line_number_ = 0;
   std::uint64_t dropped_frames_ = 0;
 };
 
 // Reads a whole log; stops at the first malformed line (records before it are kept).
-CandumpReadResult read_candump_log(std::istream& in, std::vector<CandumpRecord>& records);
+CandumpReadResult read_candump_log(std::istream& in, std::vector<CandumpRecord>& records,
+                                   CandumpOtherLines other_lines = CandumpOtherLines::parsed);
 
 enum class CandumpWriteStatus : std::uint8_t { ok, invalid_record, stream_error };
 

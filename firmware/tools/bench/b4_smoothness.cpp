@@ -88,7 +88,7 @@ Smoothness run(const ObstacleScenario& sc, const std::string& name, double contr
 
 }  // namespace
 
-std::string run_b4_smoothness(const BenchOptions& /*options*/, OutputFiles& files)
+std::string run_b4_smoothness(const BenchOptions&, OutputFiles& files)
 {
   const ObstacleScenario sc;
   std::vector<Smoothness> rows;

@@ -275,6 +275,34 @@ TEST(CandumpReader, ContinuesAfterAMalformedLineWhenAskedForMore)
   EXPECT_EQ(reader.next(record).status, CandumpReadStatus::end_of_log);
 }
 
+// canplayer.c reads only lines whose first character is '(' and skips the rest, even a frame line
+// indented by a space; a reader asked to do the same still refuses a malformed frame line and
+// still counts DROPCOUNT notices.
+TEST(CandumpReader, SkipsOtherLinesAsCommentsOnlyWhenAsked)
+{
+  const std::string log = "# recorded on the robot\n"
+                          "(1.000000) can0 123#00\n"
+                          "DROPCOUNT: dropped 2 CAN frames on 'can0' socket (total drops 2)\n"
+                          "1.000000 can0 123#00\n"
+                          " (1.500000) can0 125#02\n"
+                          "(2.000000) can0 124#01\n";
+  std::istringstream strict_in(log);
+  std::vector<CandumpRecord> strict;
+  EXPECT_EQ(read_candump_log(strict_in, strict).status, CandumpReadStatus::malformed);
+  EXPECT_TRUE(strict.empty());
+  std::istringstream in(log);
+  std::vector<CandumpRecord> records;
+  const CandumpReadResult result = read_candump_log(in, records, CandumpOtherLines::skipped);
+  EXPECT_EQ(result.status, CandumpReadStatus::end_of_log) << result.message;
+  EXPECT_EQ(result.dropped_frames, 2U);
+  ASSERT_EQ(records.size(), 2U);
+  EXPECT_EQ(records[1].frame.id, 0x124U);
+  std::istringstream bad("# comment\n(1.000000) can0 123#0\n");
+  const CandumpReadResult malformed = read_candump_log(bad, records, CandumpOtherLines::skipped);
+  EXPECT_EQ(malformed.status, CandumpReadStatus::malformed);
+  EXPECT_EQ(malformed.line, 2U);
+}
+
 // can-utils lib.c: an 8-byte classic frame sent with DLC 9..15 (CAN_CTRLMODE_CC_LEN8_DLC) is
 // written "<data>_<raw dlc>", a remote one "R8_<raw dlc>"; a digit of 8 or less carries nothing.
 TEST(CandumpLog, KeepsTheRawDlcOfAnEightByteClassicFrame)
