@@ -31,6 +31,16 @@ constexpr const char* kUsage =
     "Exit status: 0 no difference, 1 a difference, 2 bad usage or a log that cannot be replayed (unreadable,\n"
     "no method in its name and no --method, interfaces other than can0 and can1).\n";
 
+// "rmrc, asc, ...": every method as --method takes it.
+std::string method_options()
+{
+  std::string out;
+  for (const Method m : kAllMethods) {
+    out += (out.empty() ? "" : ", ") + std::string(method_option(m));
+  }
+  return out;
+}
+
 // The method a log name starts with, followed by '-' or '.': "asc-planner-can0.log" and
 // "asc-planner.log" are asc-planner, not asc (the longest method name that fits wins).
 std::optional<Method> method_from_file_name(const std::filesystem::path& path)
@@ -57,7 +67,7 @@ std::optional<Method> method_from_file_names(const std::vector<std::filesystem::
     const std::optional<Method> m = method_from_file_name(log);
     if (!m) {
       error = "cannot tell the method from the log name '" + log.filename().string() +
-              "' (<method>-<bus>.log or <method>.log, method one of rmrc, asc, asc-planner, pkc, pkc-nullspace); "
+              "' (<method>-<bus>.log or <method>.log, method one of " + method_options() + "); "
               "give it with --method";
       return std::nullopt;
     }
@@ -115,7 +125,7 @@ int main(int argc, char** argv)
     if (arg == "--method") {
       method = i + 1 < argc ? parse_method(argv[++i]) : std::nullopt;
       if (!method) {
-        std::fprintf(stderr, "pkc-replay: --method needs one of rmrc, asc, asc-planner, pkc, pkc-nullspace\n%s", kUsage);
+        std::fprintf(stderr, "pkc-replay: --method needs one of %s\n%s", method_options().c_str(), kUsage);
         return 2;
       }
     } else if (arg.starts_with("-")) {
