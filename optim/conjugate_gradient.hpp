@@ -26,10 +26,12 @@ namespace pkc::optim {
 struct ConjugateGradientSettings {
   int max_iterations = 500;
   int max_evaluations = 5000;  // value and gradient evaluations, line-search trials included
-  // Converged when |grad f|_inf <= gradient_tolerance * max(1, |f|), or when a steepest-descent
-  // step decreases f by at most relative_decrease_tolerance * |f| (the seed's criterion). Armijo
-  // tests on values resolve |grad f| only down to about sqrt(2 lambda_max eps |f|) (lambda_max the
-  // largest Hessian eigenvalue); asking for less ends in line_search_failed at that floor.
+  // Converged when |grad f|_inf <= gradient_tolerance, or when a steepest-descent step decreases
+  // f by at most relative_decrease_tolerance * |f| (the seed's criterion). The gradient test is
+  // absolute, as the SQP's at a stationary point, so that adding a constant to f does not end a
+  // solve earlier. Armijo tests on values resolve |grad f| only down to about
+  // sqrt(2 lambda_max eps |f|) (lambda_max the largest Hessian eigenvalue); asking for less ends
+  // in line_search_failed at that floor.
   double gradient_tolerance = 1e-6;
   double relative_decrease_tolerance = 1e-10;
   int restart_interval = 0;     // iterations between forced restarts; 0 means n
@@ -65,10 +67,12 @@ public:
     alpha_ = 0.0;
     previous_slope_ = 0.0;
     const Evaluation e = gradient_at(problem, x_, f_, g_);
+    report_.gradient_norm = g_.template lpNorm<Eigen::Infinity>();
     status_ = e == Evaluation::ok ? SolveStatus::running : failure(e);
   }
 
-  // Runs up to max_iterations iterations; running means "call again to continue".
+  // Runs up to max_iterations iterations; running means "call again to continue". Before the
+  // first start() it returns not_started and touches nothing.
   SolveStatus step(P& problem, int max_iterations)
   {
     for (int k = 0; k < max_iterations && status_ == SolveStatus::running; ++k) {
@@ -77,11 +81,12 @@ public:
     return status_;
   }
 
+  // Iterates until a terminal status; max_iterations <= 0 ends in iteration_limit at x0.
   SolveStatus solve(P& problem, const Vector<n>& x0)
   {
     start(problem, x0);
     while (status_ == SolveStatus::running) {
-      step(problem, settings_.max_iterations);
+      status_ = iterate(problem);
     }
     return status_;
   }
@@ -115,8 +120,7 @@ private:
 
   SolveStatus iterate(P& problem)
   {
-    report_.gradient_norm = g_.template lpNorm<Eigen::Infinity>();
-    if (report_.gradient_norm <= settings_.gradient_tolerance * std::max(1.0, std::abs(f_))) {
+    if (report_.gradient_norm <= settings_.gradient_tolerance) {
       return SolveStatus::converged;
     }
     if (report_.iterations >= settings_.max_iterations) {
@@ -160,6 +164,7 @@ private:
     f_ = f_new;
     g_previous_ = g_;
     g_ = g_new_;
+    report_.gradient_norm = g_.template lpNorm<Eigen::Infinity>();
     ++report_.iterations;
     alpha_ = alpha;
     previous_slope_ = slope;
@@ -253,7 +258,7 @@ private:
 
   ConjugateGradientSettings settings_;
   ConjugateGradientReport report_;
-  SolveStatus status_ = SolveStatus::running;
+  SolveStatus status_ = SolveStatus::not_started;
   bool restart_next_ = true;
   double f_ = 0.0;
   double alpha_ = 0.0;           // accepted step length of the last iteration

@@ -12,8 +12,7 @@ enum class SolveStatus {
   line_search_failed,  // no step length gave sufficient decrease of the merit function
   non_finite,          // the problem could not be evaluated (or returned NaN/Inf) where it must
   running,             // step() used its slice of iterations; call step() again to continue
+  not_started,         // no start() yet: there is no iterate, and step() does nothing
 };
-
-[[nodiscard]] constexpr bool is_terminal(SolveStatus status) { return status != SolveStatus::running; }
 
 }  // namespace pkc::optim

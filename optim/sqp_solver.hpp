@@ -73,7 +73,8 @@ public:
   // Keeps the BFGS Hessian and the QP active set of the previous solve (receding horizon).
   void start_warm(P& problem, const Vector<nx>& x0) { begin(problem, x0); }
 
-  // Runs up to max_iterations SQP iterations; running means "call again to continue".
+  // Runs up to max_iterations SQP iterations; running means "call again to continue". Before
+  // the first start() it returns not_started and touches nothing.
   SolveStatus step(P& problem, int max_iterations)
   {
     for (int k = 0; k < max_iterations && status_ == SolveStatus::running; ++k) {
@@ -85,11 +86,12 @@ public:
     return status_;
   }
 
+  // Iterates until a terminal status; max_iterations <= 0 ends in iteration_limit at x0.
   SolveStatus solve(P& problem, const Vector<nx>& x0)
   {
     start(problem, x0);
     while (status_ == SolveStatus::running) {
-      step(problem, settings_.max_iterations);
+      step(problem, 1);
     }
     return status_;
   }
@@ -806,7 +808,7 @@ private:
   }
 
   SqpSettings settings_;
-  SolveStatus status_ = SolveStatus::running;
+  SolveStatus status_ = SolveStatus::not_started;
   SqpReport report_;
   DualActiveSetQp<nx, ne, ni> qp_;
   Matrix<nx, nx> Z_ = Matrix<nx, nx>::Identity();  // Z Z^T = B^{-1}, the whole BFGS model (Powell 1987)

@@ -132,18 +132,18 @@ public:
   {
     begin(trajectory, t0, q0, qd0, u_applied);
     while (status_ == PlannerStatus::running) {
-      step(settings_.sqp.max_iterations);
+      step(1);
     }
     return status_;
   }
 
   [[nodiscard]] const Plan& plan() const { return plan_; }
   [[nodiscard]] PlannerStatus status() const { return status_; }
-  // The status and counters of this horizon's solve; running and zeros when the horizon failed
-  // before its solve started (no nullspace basis at q0).
+  // The status and counters of this horizon's solve; not_started and zeros when the horizon
+  // failed before its solve started (no nullspace basis at q0).
   [[nodiscard]] optim::SolveStatus solver_status() const
   {
-    return solve_started_ ? solver_.status() : optim::SolveStatus::running;
+    return solve_started_ ? solver_.status() : optim::SolveStatus::not_started;
   }
   [[nodiscard]] const optim::SqpReport& report() const { return solve_started_ ? solver_.report() : no_solve_; }
   [[nodiscard]] const Problem& problem() const { return problem_; }

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 namespace {
 
@@ -40,11 +41,12 @@ struct Unconstrained {
   }
 };
 
-// f = 1/2 x^T A x - b^T x with A = diag(1..10^3) rotated: condition number 1e3.
+// f = 1/2 x^T A x - b^T x + offset with A = diag(1..10^3) rotated: condition number 1e3.
 struct IllConditionedQuadratic {
   static constexpr int num_variables = 8;
   Eigen::Matrix<double, 8, 8> A;
   Vector<8> b;
+  double offset = 0.0;
   IllConditionedQuadratic()
   {
     Eigen::Matrix<double, 8, 8> R = Eigen::Matrix<double, 8, 8>::Zero();
@@ -63,7 +65,7 @@ struct IllConditionedQuadratic {
   }
   bool evaluate_value(const Vector<8>& x, double& f)
   {
-    f = 0.5 * x.dot(A * x) - b.dot(x);
+    f = 0.5 * x.dot(A * x) - b.dot(x) + offset;
     return true;
   }
   bool evaluate_gradient(const Vector<8>& x, double& f, Vector<8>& grad)
@@ -98,6 +100,24 @@ struct Barrier {
       grad(i) = 2.0 * x(i) / (1.0 - x(i) * x(i)) + 1.0;
     }
     return true;
+  }
+};
+
+// P recording every point whose gradient the solver asks for: the accepted iterates.
+template <typename P>
+struct IterateLog : P {
+  static constexpr int n = P::num_variables;
+  struct Iterate {
+    Vector<n> x;
+    double f;
+    Vector<n> grad;
+  };
+  std::vector<Iterate> iterates;
+  bool evaluate_gradient(const Vector<n>& x, double& f, Vector<n>& grad)
+  {
+    const bool ok = P::evaluate_gradient(x, f, grad);
+    iterates.push_back({x, f, grad});
+    return ok;
   }
 };
 
@@ -144,8 +164,11 @@ TEST(ConjugateGradient, ConjugateDirectionsBeatSteepestDescentOnAnIllConditioned
   // lambda_max = 1e3 puts the resolvable |g| near 2e-6 (see tight()).
   ConjugateGradient<IllConditionedQuadratic> cg(tight(1e-5));
   ASSERT_EQ(cg.solve(p, Vector<8>::Zero()), SolveStatus::converged);
-  // |x - x*| <= |g| / lambda_min with lambda_min = 1.
-  EXPECT_LT((cg.x() - x_star).norm(), std::sqrt(8.0) * 1e-5 * std::max(1.0, std::abs(cg.objective())));
+  // The gradient recomputed here, not the solver's; |x - x*| <= |g| / lambda_min, lambda_min = 1.
+  const Vector<8> g = p.A * cg.x() - p.b;
+  EXPECT_LE(g.lpNorm<Eigen::Infinity>(), 1e-5);
+  EXPECT_LE((cg.x() - x_star).norm(), g.norm() * (1.0 + 1e-9));
+  EXPECT_EQ(cg.report().gradient_norm, cg.gradient().lpNorm<Eigen::Infinity>());
 
   ConjugateGradientSettings steepest = tight(1e-5);
   steepest.restart_interval = 1;  // every direction is -grad
@@ -153,6 +176,48 @@ TEST(ConjugateGradient, ConjugateDirectionsBeatSteepestDescentOnAnIllConditioned
   sd.solve(p, Vector<8>::Zero());
   // Steepest descent needs O(cond) = O(1e3) iterations, CG with inexact steps a few times n.
   EXPECT_LT(cg.report().iterations * 5, sd.report().iterations);
+}
+
+// A constant added to f moves neither the minimiser nor the gradient, so it must not end the
+// solve earlier: the gradient test is absolute. 1e3 keeps the Armijo floor of tight() below the
+// tolerance (sqrt(2 lambda_max eps |f|) = 2e-5).
+TEST(ConjugateGradient, AConstantAddedToTheObjectiveDoesNotLoosenTheGradientTest)
+{
+  IllConditionedQuadratic p;
+  p.offset = 1e3;
+  ConjugateGradient<IllConditionedQuadratic> cg(tight(1e-3));
+  ASSERT_EQ(cg.solve(p, Vector<8>::Zero()), SolveStatus::converged);
+  EXPECT_LE((p.A * cg.x() - p.b).lpNorm<Eigen::Infinity>(), 1e-3);
+}
+
+// Every accepted step is one of descent with Armijo's sufficient decrease, checked on the
+// iterates themselves: f+ <= f + c1 grad^T (x+ - x), grad^T (x+ - x) < 0.
+TEST(ConjugateGradient, EveryAcceptedStepDescendsWithSufficientDecrease)
+{
+  IterateLog<Unconstrained<test::hs::ExtendedRosenbrock10>> p;
+  const ConjugateGradientSettings s = tight();
+  ConjugateGradient<decltype(p)> cg(s);
+  ASSERT_EQ(cg.solve(p, test::hs::ExtendedRosenbrock10::start()), SolveStatus::converged);
+  ASSERT_GT(p.iterates.size(), 20u);
+  for (std::size_t k = 1; k < p.iterates.size(); ++k) {
+    const auto& before = p.iterates[k - 1];
+    const auto& after = p.iterates[k];
+    const double slope = before.grad.dot(after.x - before.x);
+    EXPECT_LT(slope, 0.0) << "step " << k;
+    EXPECT_LE(after.f, before.f + s.armijo * slope) << "step " << k;
+  }
+}
+
+// No iteration allowed: the start is the answer, reported as the iteration limit.
+TEST(ConjugateGradient, NoIterationsAllowedEndsAtTheStart)
+{
+  Unconstrained<test::hs::Rosenbrock> p;
+  ConjugateGradientSettings s = tight();
+  s.max_iterations = 0;
+  ConjugateGradient<decltype(p)> cg(s);
+  EXPECT_EQ(cg.solve(p, test::hs::Rosenbrock::start()), SolveStatus::iteration_limit);
+  EXPECT_TRUE((cg.x().array() == test::hs::Rosenbrock::start().array()).all());
+  EXPECT_EQ(p.value_calls, 1);
 }
 
 TEST(ConjugateGradient, BacktracksIntoTheDomainOfTheObjective)
@@ -228,6 +293,17 @@ TEST(ConjugateGradient, ReportsAStartThatCannotBeEvaluated)
   NowhereDefined p;
   ConjugateGradient<NowhereDefined> cg(tight());
   EXPECT_EQ(cg.solve(p, Vector<3>::Zero()), SolveStatus::non_finite);
+}
+
+// step() before any start() has no iterate to continue from: it must not iterate on one.
+TEST(ConjugateGradient, StepBeforeStartEvaluatesNothing)
+{
+  Unconstrained<test::hs::Rosenbrock> p;
+  ConjugateGradient<decltype(p)> cg(tight());
+  EXPECT_EQ(cg.status(), SolveStatus::not_started);
+  EXPECT_EQ(cg.step(p, 5), SolveStatus::not_started);
+  EXPECT_EQ(p.value_calls, 0);
+  EXPECT_EQ(cg.report().iterations, 0);
 }
 
 TEST(ConjugateGradient, SteppedSolveEqualsOneCall)

@@ -59,6 +59,18 @@ TEST(SqpSolver, StepReturnsRunningWhileTheSliceEndsBeforeConvergence)
   EXPECT_EQ(g_hs071_a.step(problem, 1), SolveStatus::converged);
 }
 
+// No iteration allowed: the start is the answer, reported as the iteration limit.
+TEST(SqpSolver, NoIterationsAllowedEndsAtTheStart)
+{
+  test::hs::Hs071 problem;
+  SqpSettings settings;
+  settings.max_iterations = 0;
+  SqpSolver<test::hs::Hs071> solver{settings};
+  EXPECT_EQ(solver.solve(problem, test::hs::Hs071::start()), SolveStatus::iteration_limit);
+  EXPECT_TRUE(bit_equal(solver.x(), test::hs::Hs071::start()));
+  EXPECT_EQ(solver.report().iterations, 0);
+}
+
 TEST(SqpSolver, WarmStartNearTheSolutionNeedsFewerIterations)
 {
   test::hs::Hs071 problem;
@@ -302,6 +314,17 @@ CallCounts solve_with_and_without_one_pass()
   EXPECT_EQ(one_pass.one_pass_calls + one_pass.gradient_calls, b.report().gradient_evaluations);
   EXPECT_EQ(one_pass.one_pass_calls + one_pass.function_calls, b.report().function_evaluations);
   return {one_pass.function_calls, one_pass.gradient_calls, one_pass.one_pass_calls};
+}
+
+// step() before any start() has no iterate to continue from: it must not iterate on one.
+TEST(SqpSolver, StepBeforeStartEvaluatesNothing)
+{
+  OnePass<test::hs::Hs071> problem;
+  SqpSolver<OnePass<test::hs::Hs071>> solver{SqpSettings{}};
+  EXPECT_EQ(solver.status(), SolveStatus::not_started);
+  EXPECT_EQ(solver.step(problem, 5), SolveStatus::not_started);
+  EXPECT_EQ(problem.function_calls + problem.gradient_calls + problem.one_pass_calls, 0);
+  EXPECT_EQ(solver.report().iterations, 0);
 }
 
 // Unconstrained: every trial of the Wolfe line search needs f and its gradient, so each is one

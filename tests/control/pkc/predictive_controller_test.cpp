@@ -132,7 +132,7 @@ TEST(PredictiveController, AHorizonWithoutANullspaceBasisReportsNoSolve)
   EXPECT_EQ(controller->solve(line, 0.1, nan, Vec7::Zero(), Vec7::Zero()), PlannerStatus::failed);
   EXPECT_EQ(controller->report().iterations, 0);
   EXPECT_EQ(controller->report().function_evaluations, 0);
-  EXPECT_EQ(controller->solver_status(), optim::SolveStatus::running);
+  EXPECT_EQ(controller->solver_status(), optim::SolveStatus::not_started);
 }
 
 // A horizon whose solve fails at its start (the rollout from a non-finite state) reports that

@@ -78,6 +78,7 @@ const char* status_name(optim::SolveStatus s)
     case optim::SolveStatus::line_search_failed: return "line_search_failed";
     case optim::SolveStatus::non_finite: return "non_finite";
     case optim::SolveStatus::running: return "running";
+    case optim::SolveStatus::not_started: return "not_started";
   }
   return "?";
 }
