@@ -59,38 +59,43 @@ Shooting::X pack(const std::vector<Eigen::Vector4d>& u)
   return x;
 }
 
-B1Solution solve_shooting(const B1Trajectory& tr, ObjectiveGradient gradient)
+// One problem and one solver per method, allocated once and reused for every trajectory, as the
+// firmware allocates its controller once: no solve pays the first touch of their pages.
+struct ShootingSolve {
+  std::unique_ptr<Shooting> problem = std::make_unique<Shooting>(planar, b1_objective(), PkcSettings{});
+  std::unique_ptr<optim::SqpSolver<Shooting>> solver = std::make_unique<optim::SqpSolver<Shooting>>(b1_sqp_settings());
+};
+
+B1Solution solve_shooting(ShootingSolve& objects, const B1Trajectory& tr, ObjectiveGradient gradient)
 {
-  auto p = std::make_unique<Shooting>(planar, b1_objective(), PkcSettings{});
-  set_up_global_horizon(*p, tr);
-  p->set_objective_gradient(gradient);
-  auto solver = std::make_unique<optim::SqpSolver<Shooting>>(b1_sqp_settings());
+  Shooting& p = *objects.problem;
+  set_up_global_horizon(p, tr);
+  p.set_objective_gradient(gradient);
   const auto t0 = std::chrono::steady_clock::now();
   const Shooting::X x0 = pack(b1_asc_guess(tr));
-  const optim::SolveStatus status = solver->solve(*p, x0);
+  const optim::SolveStatus status = objects.solver->solve(p, x0);
   B1Solution s;
   s.seconds = seconds_since(t0);
   s.ok = status == optim::SolveStatus::converged || status == optim::SolveStatus::iteration_limit;
-  s.iterations = solver->report().iterations;
-  s.u_nodes = controls_of(*p, solver->x(), tr.node_count);
+  s.iterations = objects.solver->report().iterations;
+  s.u_nodes = controls_of(p, objects.solver->x(), tr.node_count);
   return s;
 }
 
-B1Solution solve_shooting_slsqp(const B1Trajectory& tr)
+B1Solution solve_shooting_slsqp(Shooting& p, const B1Trajectory& tr)
 {
-  auto p = std::make_unique<Shooting>(planar, b1_objective(), PkcSettings{});
-  set_up_global_horizon(*p, tr);
-  p->set_objective_gradient(ObjectiveGradient::adjoint);
+  set_up_global_horizon(p, tr);
+  p.set_objective_gradient(ObjectiveGradient::adjoint);
   const auto t0 = std::chrono::steady_clock::now();
   Shooting::X x = pack(b1_asc_guess(tr));
   NloptSlsqp<Shooting> slsqp;
-  const SlsqpResult r = slsqp.solve(*p, x, 1e-10, 1e-8, 5000);
+  const SlsqpResult r = slsqp.solve(p, x, 1e-10, 1e-8, 5000);
   B1Solution s;
   s.seconds = seconds_since(t0);
   s.ok = r.ok;
   s.iterations = r.evaluations;
   s.counts_evaluations = true;
-  s.u_nodes = controls_of(*p, x, tr.node_count);
+  s.u_nodes = controls_of(p, x, tr.node_count);
   return s;
 }
 
@@ -117,13 +122,20 @@ std::vector<B1Method> b1_methods(const BenchOptions& options)
 {
   std::vector<B1Method> m;
   if (options.wants("shooting")) {
-    m.push_back({"shooting", "shooting, in-house SQP (adjoint gradient)", true,
-                 [](const B1Trajectory& tr) { return solve_shooting(tr, ObjectiveGradient::adjoint); }});
+    auto adjoint = std::make_shared<ShootingSolve>();
+    m.push_back({"shooting", "shooting, in-house SQP (adjoint gradient)", true, [adjoint](const B1Trajectory& tr) {
+                   return solve_shooting(*adjoint, tr, ObjectiveGradient::adjoint);
+                 }});
+    auto sensitivities = std::make_shared<ShootingSolve>();
     m.push_back({"shooting_sens", "shooting, in-house SQP (forward sensitivities)", false,
-                 [](const B1Trajectory& tr) { return solve_shooting(tr, ObjectiveGradient::forward_sensitivity); }});
+                 [sensitivities](const B1Trajectory& tr) {
+                   return solve_shooting(*sensitivities, tr, ObjectiveGradient::forward_sensitivity);
+                 }});
   }
   if (options.wants("slsqp")) {
-    m.push_back({"shooting_slsqp", "shooting, NLopt SLSQP (same gradients)", false, solve_shooting_slsqp});
+    auto problem = std::make_shared<Shooting>(planar, b1_objective(), PkcSettings{});
+    m.push_back({"shooting_slsqp", "shooting, NLopt SLSQP (same gradients)", false,
+                 [problem](const B1Trajectory& tr) { return solve_shooting_slsqp(*problem, tr); }});
   }
   append_b1_transcriptions(options, m);
   return m;

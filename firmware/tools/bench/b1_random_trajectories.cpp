@@ -12,8 +12,10 @@
 #include "firmware/tools/bench/statistics.hpp"
 #include "optim/splitmix64.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -73,6 +75,36 @@ double b1_executed_cost(const B1Trajectory& tr, const std::vector<Eigen::Vector4
   return motion.cost();
 }
 
+namespace {
+
+// Methods whose executed L_impr is within this of the best on a trajectory reached the same optimum.
+constexpr double kEqualOptimum = 0.01;
+
+// The fastest competing method (seconds not NaN) on the latest trajectory (the last entry of
+// each L_impr column) among those within kEqualOptimum of the best L_impr there.
+std::size_t fastest_at_equal_optimum(const std::vector<std::vector<double>>& improvement,
+                                     const std::vector<double>& seconds)
+{
+  double best_improvement = std::numeric_limits<double>::infinity();
+  for (std::size_t m = 0; m < seconds.size(); ++m) {
+    if (!std::isnan(seconds[m]) && std::isfinite(improvement[m].back())) {
+      best_improvement = std::min(best_improvement, improvement[m].back());
+    }
+  }
+  std::size_t fastest = 0;
+  double fastest_seconds = std::numeric_limits<double>::infinity();
+  for (std::size_t m = 0; m < seconds.size(); ++m) {
+    const bool equal = std::isfinite(improvement[m].back()) && improvement[m].back() <= best_improvement + kEqualOptimum;
+    if (!std::isnan(seconds[m]) && equal && seconds[m] < fastest_seconds) {
+      fastest_seconds = seconds[m];
+      fastest = m;
+    }
+  }
+  return fastest;
+}
+
+}  // namespace
+
 std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles& files)
 {
   const std::vector<B1Method> methods = b1_methods(options);
@@ -81,6 +113,7 @@ std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles&
     std::vector<double> t_rel;
     std::vector<double> iterations;
     int wins = 0;
+    int wins_at_equal_optimum = 0;
     int failures = 0;
     bool counts_evaluations = false;
   };
@@ -90,6 +123,11 @@ std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles&
   std::vector<std::vector<double>> impr_cols(methods.size());
   std::vector<std::vector<double>> trel_cols(methods.size());
   std::vector<std::vector<double>> iteration_cols(methods.size());
+  // One untimed solve per method first: each reuses its objects, whose pages are then touched.
+  for (const B1Method& method : methods) {
+    progress("B1 warm-up: " + method.name);
+    method.solve(b1_trajectory(options.b1_seeds.front()));
+  }
   for (int seed : options.b1_seeds) {
     const B1Trajectory tr = b1_trajectory(seed);
     const double L_rmrc = b1_executed_cost(tr, {});
@@ -97,6 +135,7 @@ std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles&
     guess_improvement.push_back((b1_executed_cost(tr, b1_asc_guess(tr)) - L_rmrc) / L_rmrc);
     double best_time = 1e300;
     int best = -1;
+    std::vector<double> competing_seconds(methods.size(), std::numeric_limits<double>::quiet_NaN());
     for (std::size_t m = 0; m < methods.size(); ++m) {
       progress("B1 trajectory " + std::to_string(seed) + " (T = " + format(tr.duration, 1) + " s): " + methods[m].name);
       const B1Solution sol = methods[m].solve(tr);
@@ -114,13 +153,17 @@ std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles&
       rows[m].improvement.push_back(impr);
       rows[m].t_rel.push_back(t_rel);
       rows[m].iterations.push_back(sol.iterations);
-      if (methods[m].competes && sol.seconds < best_time) {
-        best_time = sol.seconds;
-        best = static_cast<int>(m);
+      if (methods[m].competes) {
+        competing_seconds[m] = sol.seconds;
+        if (sol.seconds < best_time) {
+          best_time = sol.seconds;
+          best = static_cast<int>(m);
+        }
       }
     }
     if (best >= 0) {
       ++rows[static_cast<std::size_t>(best)].wins;
+      ++rows[fastest_at_equal_optimum(impr_cols, competing_seconds)].wins_at_equal_optimum;
     }
   }
   progress_done();
@@ -133,7 +176,7 @@ std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles&
         "Seed (MATLAB, i7-9700K): L_impr -23.4 / -23.6 / -23.0 %, T_rel 3.06 / 2.57 / 4.24 "
         "(collocation / shooting / indirect).\n\n";
   MarkdownTable t({"method", "L_impr [%] (mean ± std)", "T_rel [-] (mean ± std)", "T_rel median", "iterations (mean)",
-                   "fastest", "failed"});
+                   "fastest", "fastest at an equal optimum", "failed"});
   const double n = static_cast<double>(options.b1_seeds.size());
   for (std::size_t m = 0; m < methods.size(); ++m) {
     const Summary si = summarize(rows[m].improvement);
@@ -145,12 +188,18 @@ std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles&
     std::snprintf(trel_med, sizeof trel_med, "%.2e", st.median);
     t.add_row({methods[m].name, format_pm(100 * si.mean, 100 * si.stddev, 1), trel, trel_med, format(it.mean, 1) + (rows[m].counts_evaluations ? " evals" : ""),
                methods[m].competes ? format(100.0 * rows[m].wins / n, 0) + " %" : "(baseline)",
+               methods[m].competes ? format(100.0 * rows[m].wins_at_equal_optimum / n, 0) + " %" : "(baseline)",
                std::to_string(rows[m].failures)});
   }
   const Summary sg = summarize(guess_improvement);
   t.add_row({"ASC guess, executed (the start of every method)", format_pm(100 * sg.mean, 100 * sg.stddev, 1), "n/a",
-             "n/a", "n/a", "n/a", "n/a"});
-  md << t.str() << "\n";
+             "n/a", "n/a", "n/a", "n/a", "n/a"});
+  md << t.str() << "\n"
+     << "Each time is one solve, after one untimed solve per method (every method reuses its objects, as the "
+        "firmware does). \"Fastest at an equal optimum\" counts a trajectory for the fastest method among those "
+        "whose L_impr is within "
+     << format(100.0 * kEqualOptimum, 0)
+     << " pp of the best: a method that stops early in a shallower minimum does not win there.\n\n";
   std::vector<std::string> header = {"trajectory", "asc_guess_L_impr"};
   std::vector<std::vector<double>> cols = {idx, guess_improvement};
   for (std::size_t m = 0; m < methods.size(); ++m) {
