@@ -82,8 +82,9 @@ void expect_every_table_and_the_files_it_names(const fs::path& dir)
     EXPECT_NE(summary.find(heading), std::string::npos) << heading;
   }
   for (const char* file : {"b1_random_trajectories.csv", "b2_obstacle_gradients.csv", "b3_manipulability.csv",
-                           "b3_solve_times.csv", "b4_smoothness.csv", "b3_manipulability.svg", "b3_joint4.svg",
-                           "b3_solve_times.svg", "b4_collision_cost.svg", "b4_joint4_velocity.svg"}) {
+                           "b3_solve_times.csv", "b4_smoothness.csv", "b4_variants.csv", "b4_weight_sweep.csv",
+                           "b3_manipulability.svg", "b3_joint4.svg", "b3_solve_times.svg", "b4_collision_cost.svg",
+                           "b4_joint4_velocity.svg", "b4_jerk_vs_clearance.svg"}) {
     EXPECT_NE(summary.find(std::string("`") + file + "`"), std::string::npos) << file << " is not named";
     EXPECT_TRUE(fs::is_regular_file(dir / file)) << file;
   }
@@ -180,6 +181,78 @@ void expect_forward_differences_to_reach_the_analytic_objective(const fs::path& 
   }
 }
 
+// Every B4 motion is scored as a whole: it ran to T (a motion that stops early would be scored on
+// its beginning only), none of its 39 solves (38 MPC cycles and the pre-motion plan) failed, and L
+// is 20 L_CA + L_u whatever w_u the run used.
+void expect_b4_motion_completed_and_scored_at_the_spec_weights(const Csv& csv, std::size_t row, int solves)
+{
+  const std::string& name = csv.rows[row][0];
+  EXPECT_EQ(csv.number(row, csv.column("completed")), 1.0) << name;
+  EXPECT_EQ(csv.number(row, csv.column("failed_cycles")), 0.0) << name;
+  EXPECT_EQ(csv.number(row, csv.column("solves")), solves) << name;
+  const double l_ca = csv.number(row, csv.column("L_CA"));
+  const double l_u = csv.number(row, csv.column("L_u"));
+  EXPECT_NEAR(csv.number(row, csv.column("L")), 20.0 * l_ca + l_u, 1e-9 * (20.0 * l_ca + l_u)) << name;
+}
+
+// The variants of benchmarks.md beside RMRC, which passes the obstacle at -0.120 m (scenarios.md)
+// on both levels and has no control cost; only the variants with joint-acceleration rows count
+// how often those rows reach their bound (-1: no such rows).
+void expect_b4_variants_beside_rmrc(const fs::path& dir)
+{
+  const Csv csv = read_csv(dir / "b4_variants.csv");
+  ASSERT_EQ(csv.header.size(), 12U);
+  ASSERT_EQ(csv.rows.size(), 5U);
+  const std::vector<std::string> variants = {"rmrc_velocity", "rmrc_acceleration", "pkc_velocity", "damped_velocity",
+                                             "pkc_acceleration"};
+  const int distance = csv.column("min_distance");
+  const int at_limit = csv.column("acceleration_rows_at_limit");
+  ASSERT_TRUE(distance >= 0 && at_limit >= 0 && csv.column("completed") >= 0 && csv.column("L") >= 0);
+  for (std::size_t r = 0; r < variants.size(); ++r) {
+    ASSERT_EQ(csv.rows[r][0], variants[r]);
+    expect_b4_motion_completed_and_scored_at_the_spec_weights(csv, r, r < 2 ? 0 : 39);
+  }
+  for (std::size_t r = 0; r < 2; ++r) {
+    EXPECT_NEAR(csv.number(r, distance), -0.120, 5e-4) << csv.rows[r][0];
+    EXPECT_EQ(csv.number(r, csv.column("L_u")), 0.0) << csv.rows[r][0];
+  }
+  EXPECT_EQ(csv.number(2, at_limit), -1.0);
+  EXPECT_GE(csv.number(3, at_limit), 0.0);
+  EXPECT_GE(csv.number(4, at_limit), 0.0);
+  EXPECT_EQ(csv.number(3, csv.column("control_weight")), 0.1);
+  const std::string summary = read_text(dir / "summary.md");
+  for (const char* text : {"| RMRC, velocity level (u = 0) ", "| L = 20 L_CA + L_u ", "| completed ",
+                           "Run without the rows, it executes"}) {
+    EXPECT_NE(summary.find(text), std::string::npos) << text;
+  }
+}
+
+// Both levels over the same weights w_u; at the smallest both keep clear of the obstacle, so the
+// levels meet at equal clearance and the summary compares them there.
+void expect_b4_weight_sweep_over_both_levels(const fs::path& dir)
+{
+  const Csv csv = read_csv(dir / "b4_weight_sweep.csv");
+  ASSERT_EQ(csv.header.size(), 12U);
+  const std::vector<double> weights = {1.0, 0.3, 0.1, 0.03, 0.01, 0.003, 0.001};
+  ASSERT_EQ(csv.rows.size(), 2 * weights.size());
+  const int weight = csv.column("control_weight");
+  const int distance = csv.column("min_distance");
+  ASSERT_TRUE(weight >= 0 && distance >= 0 && csv.column("rms_jerk") >= 0 && csv.column("max_abs_qdd") >= 0);
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    EXPECT_EQ(csv.rows[r][0], r % 2 == 0 ? "velocity" : "acceleration") << r;
+    EXPECT_EQ(csv.number(r, weight), weights[r / 2]) << r;
+    EXPECT_GE(csv.number(r, csv.column("acceleration_rows_at_limit")), 0.0) << r;
+    expect_b4_motion_completed_and_scored_at_the_spec_weights(csv, r, 39);
+  }
+  EXPECT_GT(csv.number(csv.rows.size() - 2, distance), 0.0);
+  EXPECT_GT(csv.number(csv.rows.size() - 1, distance), 0.0);
+  const std::string summary = read_text(dir / "summary.md");
+  const std::size_t table = summary.find("| w_u (acceleration / velocity) ");
+  ASSERT_NE(table, std::string::npos);
+  const std::size_t first_row = summary.find('\n', summary.find('\n', table) + 1) + 1;
+  EXPECT_EQ(summary.compare(first_row, 2, "| "), 0) << "no acceleration-level point keeps clear";
+}
+
 // One quick run (10-20 s) checked three ways; each test is a process of its own under CTest.
 TEST(PkcBench, AQuickRunWritesEveryBenchmarkAndNoMethodFails)
 {
@@ -194,6 +267,8 @@ TEST(PkcBench, AQuickRunWritesEveryBenchmarkAndNoMethodFails)
   expect_b3_solve_times_per_repetition_and_cycle(dir);
   expect_b3_tables_to_give_the_pre_motion_plan_no_deadline(dir);
   expect_slsqp_evaluations_labelled_as_such(dir);
+  expect_b4_variants_beside_rmrc(dir);
+  expect_b4_weight_sweep_over_both_levels(dir);
   fs::remove_all(dir);
 }
 

@@ -87,6 +87,9 @@ double tick_step(double range)
   return (r < 1.5 ? 1.0 : r < 3.5 ? 2.0 : r < 7.5 ? 5.0 : 10.0) * mag;
 }
 
+// Decimals that tell ticks `step` apart: 0.5 -> 1, 0.02 -> 2, 5 -> 0.
+int tick_decimals(double step) { return std::max(0, static_cast<int>(std::ceil(-std::log10(step) - 1e-9))); }
+
 const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#17becf", "#7f7f7f"};
 
 }  // namespace
@@ -150,7 +153,7 @@ bool write_svg(const std::string& path, const Plot& plot)
   for (double x = std::ceil(x0 / xs) * xs; x <= x1 + 1e-12; x += xs) {
     f << "<line x1='" << px(x) << "' y1='" << (H - bottom) << "' x2='" << px(x) << "' y2='" << (H - bottom + 5)
       << "' stroke='black'/><text x='" << px(x) << "' y='" << (H - bottom + 18) << "' text-anchor='middle'>"
-      << format(x, xs < 1 ? 1 : 0) << "</text>\n";
+      << format(x, tick_decimals(xs)) << "</text>\n";
   }
   // Logarithmic axes get one tick per decade (at least), labelled with the value itself.
   const double ys = plot.log_y ? std::max(1.0, std::round(tick_step(y1 - y0))) : tick_step(y1 - y0);
@@ -190,6 +193,13 @@ bool write_svg(const std::string& path, const Plot& plot)
       }
     }
     f << "'/>\n";
+    if (plot.markers) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (std::isfinite(s.y[i])) {
+          f << "<circle cx='" << px(s.x[i]) << "' cy='" << py(s.y[i]) << "' r='3' fill='" << colour << "'/>\n";
+        }
+      }
+    }
     const double ly = top + 14 + 18 * static_cast<double>(k);
     f << "<line x1='" << (W - right + 12) << "' y1='" << ly << "' x2='" << (W - right + 34) << "' y2='" << ly
       << "' stroke='" << colour << "' stroke-width='2'/><text x='" << (W - right + 40) << "' y='" << (ly + 4) << "'>"

@@ -43,6 +43,7 @@ struct Plot {
   std::vector<PlotSeries> series;
   std::vector<PlotBand> bands;
   bool log_y = false;
+  bool markers = false;  // a dot at every sample, for series of a few points (a parameter sweep)
 };
 
 bool write_svg(const std::string& path, const Plot& plot);
