@@ -4,7 +4,10 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
+#include <limits>
 
 namespace pkc::test {
 
@@ -18,6 +21,34 @@ double relative_error(const Eigen::MatrixBase<A>& analytic, const Eigen::MatrixB
 {
   const double scale = std::max(reference.template lpNorm<Eigen::Infinity>(), floor);
   return (analytic - reference).template lpNorm<Eigen::Infinity>() / scale;
+}
+
+// The largest relative_error of consecutive row blocks (block_rows[i] rows each: one limit kind,
+// one kind of defect), each block against its own largest reference entry. Against the whole
+// matrix, a block whose entries are a hundred times smaller than the largest (position rows next
+// to acceleration rows) would be held, relative to its own size, only to a hundred times the bound.
+// Empty blocks are skipped; block rows that do not add up to the matrix's give infinity, a failed
+// check rather than rows left unchecked.
+template <typename A, typename B, std::size_t blocks>
+double relative_error_per_block(const Eigen::MatrixBase<A>& analytic, const Eigen::MatrixBase<B>& reference,
+                                const std::array<int, blocks>& block_rows, double floor = 1.0)
+{
+  constexpr double mismatch = std::numeric_limits<double>::infinity();
+  if (analytic.rows() != reference.rows()) {
+    return mismatch;
+  }
+  double worst = 0.0;
+  Eigen::Index row = 0;
+  for (const int rows : block_rows) {
+    if (rows < 0 || row + rows > reference.rows()) {
+      return mismatch;
+    }
+    if (rows > 0) {
+      worst = std::max(worst, relative_error(analytic.middleRows(row, rows), reference.middleRows(row, rows), floor));
+    }
+    row += rows;
+  }
+  return row == reference.rows() ? worst : mismatch;
 }
 
 // Jacobian of f: R^n -> R^m at x by central differences; f(x, out) writes m values.

@@ -17,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <memory>
 
 namespace pkc {
@@ -49,6 +50,20 @@ typename Problem::X random_point(Problem& p, std::uint64_t seed)
     x(i) += rng.uniform(-0.05, 0.05);
   }
   return x;
+}
+
+// Rows of each kind, every kind checked against its own scale: the defects of q (and of qd on
+// acceleration level), and the velocity and acceleration limit rows.
+template <typename Problem>
+constexpr std::array<int, 2> defect_kind_rows()
+{
+  constexpr int per_state = Problem::num_equality / Problem::state_blocks;
+  return {per_state, Problem::state_blocks == 2 ? per_state : 0};
+}
+template <typename Problem>
+constexpr std::array<int, 2> limit_kind_rows()
+{
+  return {Problem::N * Problem::velocity_nodes, Problem::N * Problem::acceleration_nodes};
 }
 
 template <typename Problem>
@@ -87,7 +102,7 @@ void check_derivatives(Problem& p, std::uint64_t seed)
         p.evaluate_functions(xs, fs, out, *g);
       },
       x);
-  EXPECT_LT(test::relative_error(*dc, *numeric_dc, 1e-3), 1e-5);
+  EXPECT_LT(test::relative_error_per_block(*dc, *numeric_dc, defect_kind_rows<Problem>(), 1e-3), 1e-5);
 
   if constexpr (ni > 0) {
     auto numeric_dg = std::make_unique<optim::Matrix<ni, nx>>();
@@ -97,7 +112,7 @@ void check_derivatives(Problem& p, std::uint64_t seed)
           p.evaluate_functions(xs, fs, *c, out);
         },
         x);
-    EXPECT_LT(test::relative_error(*dg, *numeric_dg, 1e-3), 1e-5);
+    EXPECT_LT(test::relative_error_per_block(*dg, *numeric_dg, limit_kind_rows<Problem>(), 1e-3), 1e-5);
   }
 }
 

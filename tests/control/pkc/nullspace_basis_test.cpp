@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 
@@ -131,7 +132,11 @@ TEST(NullspaceBasisProblem, AnalyticDerivativesMatchCentralDifferences)
           g = at.g;
         },
         r);
-    EXPECT_LT(test::relative_error(ev->dg, numeric_dg, 1e-3), 1e-5) << "seed " << seed;
+    // Each limit kind against its own scale (positions, velocities, accelerations).
+    constexpr int N = Shooting::N;
+    constexpr std::array<int, 3> kind_rows{N * Shooting::position_nodes, N * Shooting::velocity_nodes,
+                                           N * Shooting::acceleration_nodes};
+    EXPECT_LT(test::relative_error_per_block(ev->dg, numeric_dg, kind_rows, 1e-3), 1e-5) << "seed " << seed;
     auto one_pass = std::make_unique<test::NlpEvaluation<InBasis>>();
     ASSERT_TRUE(one_pass->one_pass(fx->problem, r));
     EXPECT_EQ(one_pass->grad, ev->grad);

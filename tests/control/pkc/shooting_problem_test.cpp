@@ -17,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <memory>
 
 namespace pkc {
@@ -31,6 +32,31 @@ void set_up_horizon(Problem& p, const auto& model, const Eigen::Vector3d& goal, 
 {
   test::set_up_horizon(p.horizon(), model, goal, T, node_count);
 }
+// Rows of each limit kind of the Jacobian: positions, velocities, accelerations.
+template <typename Problem>
+constexpr std::array<int, 3> limit_kind_rows()
+{
+  constexpr int N = Problem::N;
+  return {N * Problem::position_nodes, N * Problem::velocity_nodes, N * Problem::acceleration_nodes};
+}
+
+template <typename Problem>
+std::unique_ptr<optim::Matrix<Problem::num_inequality, Problem::num_variables>>
+central_difference_limit_jacobian(Problem& p, const typename Problem::X& x)
+{
+  using X = typename Problem::X;
+  constexpr int ni = Problem::num_inequality;
+  auto jacobian = std::make_unique<optim::Matrix<ni, Problem::num_variables>>();
+  *jacobian = test::central_difference_jacobian<ni, Problem::num_variables>(
+      [&](const X& xs, optim::Vector<ni>& out) {
+        double fs = 0.0;
+        optim::Vector<0> c;
+        p.evaluate_functions(xs, fs, c, out);
+      },
+      x);
+  return jacobian;
+}
+
 template <typename Problem>
 void check_derivatives(Problem& p, std::uint64_t seed)
 {
@@ -60,15 +86,11 @@ void check_derivatives(Problem& p, std::uint64_t seed)
       x);
   EXPECT_LT(test::relative_error(grad, numeric_grad, 1e-3), 1e-6);
 
+  // Each limit kind against its own scale: on acceleration level the position rows are fifty
+  // times smaller than the acceleration rows, on velocity level a hundred times.
   if constexpr (ni > 0) {
-    auto numeric_dg = std::make_unique<optim::Matrix<ni, nx>>();
-    *numeric_dg = test::central_difference_jacobian<ni, nx>(
-        [&](const X& xs, optim::Vector<ni>& out) {
-          double fs = 0.0;
-          p.evaluate_functions(xs, fs, c, out);
-        },
-        x);
-    EXPECT_LT(test::relative_error(*dg, *numeric_dg, 1e-3), 1e-5);
+    const auto numeric_dg = central_difference_limit_jacobian(p, x);
+    EXPECT_LT(test::relative_error_per_block(*dg, *numeric_dg, limit_kind_rows<Problem>(), 1e-3), 1e-5);
   }
 
   // The adjoint sweep gives the same objective gradient (velocity level).
@@ -109,6 +131,33 @@ TEST(ShootingProblem, AccelerationLevelDerivativesMatchCentralDifferencesPlanar)
   auto p = std::make_unique<P>(planar, kPlanarCost, PkcSettings{});
   set_up_horizon(*p, planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 8);
   check_derivatives(*p, 3);
+}
+
+TEST(ShootingProblem, AccelerationLevelDerivativesWithoutContinuityPlanar)
+{
+  using P = ShootingProblem<models::Planar4, 8, IkLevel::acceleration, kAllLimits, false, PlanarObjective>;
+  auto p = std::make_unique<P>(planar, kPlanarCost, PkcSettings{});
+  set_up_horizon(*p, planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 8);
+  check_derivatives(*p, 7);
+}
+
+// The check above on its own Jacobian: the planar acceleration-level position rows are at most
+// 0.016, the acceleration rows 0.78. Every position row 4e-4 too large, forty times the bound,
+// stays below 1e-5 of the whole matrix's largest entry; per limit kind it is 4e-4.
+TEST(ShootingProblem, PerKindJacobianCheckCatchesAPositionRowErrorTheWholeMatrixCheckMisses)
+{
+  using P = ShootingProblem<models::Planar4, 8, IkLevel::acceleration, kAllLimits, false, PlanarObjective>;
+  auto p = std::make_unique<P>(planar, kPlanarCost, PkcSettings{});
+  set_up_horizon(*p, planar, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 8);
+  SplitMix64 rng(7);
+  const P::X x = test::random_vector<P::num_variables>(rng, 0.5);
+  auto at = std::make_unique<test::NlpEvaluation<P>>();
+  ASSERT_TRUE(at->functions(*p, x) && at->gradients(*p, x));
+  const auto numeric_dg = central_difference_limit_jacobian(*p, x);
+  ASSERT_LT(test::relative_error_per_block(at->dg, *numeric_dg, limit_kind_rows<P>(), 1e-3), 1e-5);
+  at->dg.topRows<P::N * P::position_nodes>() *= 1.0004;
+  EXPECT_LT(test::relative_error(at->dg, *numeric_dg, 1e-3), 1e-5);
+  EXPECT_NEAR(test::relative_error_per_block(at->dg, *numeric_dg, limit_kind_rows<P>(), 1e-3), 4e-4, 1e-6);
 }
 
 TEST(ShootingProblem, AccelerationLevelDerivativesWithContinuityAndIdleNodes)
