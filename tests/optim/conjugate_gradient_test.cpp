@@ -208,18 +208,6 @@ TEST(ConjugateGradient, EveryAcceptedStepDescendsWithSufficientDecrease)
   }
 }
 
-// No iteration allowed: the start is the answer, reported as the iteration limit.
-TEST(ConjugateGradient, NoIterationsAllowedEndsAtTheStart)
-{
-  Unconstrained<test::hs::Rosenbrock> p;
-  ConjugateGradientSettings s = tight();
-  s.max_iterations = 0;
-  ConjugateGradient<decltype(p)> cg(s);
-  EXPECT_EQ(cg.solve(p, test::hs::Rosenbrock::start()), SolveStatus::iteration_limit);
-  EXPECT_TRUE((cg.x().array() == test::hs::Rosenbrock::start().array()).all());
-  EXPECT_EQ(p.value_calls, 1);
-}
-
 TEST(ConjugateGradient, BacktracksIntoTheDomainOfTheObjective)
 {
   Barrier p;
@@ -250,14 +238,21 @@ TEST(ConjugateGradient, TerminatesOnASmallRelativeCostDecrease)
   EXPECT_GT(cg.objective() - f_star, 0.0);
 }
 
+// With no iteration allowed the start is the answer, reported as the iteration limit.
 TEST(ConjugateGradient, StopsAtTheIterationLimit)
 {
-  Unconstrained<test::hs::Rosenbrock> p;
-  ConjugateGradientSettings s = tight();
-  s.max_iterations = 3;
-  ConjugateGradient<decltype(p)> cg(s);
-  EXPECT_EQ(cg.solve(p, test::hs::Rosenbrock::start()), SolveStatus::iteration_limit);
-  EXPECT_EQ(cg.report().iterations, 3);
+  for (const int limit : {3, 0}) {
+    Unconstrained<test::hs::Rosenbrock> p;
+    ConjugateGradientSettings s = tight();
+    s.max_iterations = limit;
+    ConjugateGradient<decltype(p)> cg(s);
+    EXPECT_EQ(cg.solve(p, test::hs::Rosenbrock::start()), SolveStatus::iteration_limit) << limit;
+    EXPECT_EQ(cg.report().iterations, limit);
+    if (limit == 0) {
+      EXPECT_TRUE((cg.x().array() == test::hs::Rosenbrock::start().array()).all());
+      EXPECT_EQ(p.value_calls, 1);
+    }
+  }
 }
 
 TEST(ConjugateGradient, StopsAtTheEvaluationBudget)
