@@ -37,12 +37,16 @@ public:
   static constexpr int free_nodes = K - first_free;
   static constexpr bool velocity_level = Level == IkLevel::velocity;
 
-  // Rows per limit kind: positions from node 1 on (q_0 is given); velocities where they depend on
-  // a variable; accelerations at every node they depend on a variable.
-  static constexpr int position_nodes = Limits.position ? K - 1 : 0;
-  static constexpr int velocity_nodes = Limits.velocity ? (velocity_level ? free_nodes : K - 1) : 0;
+  // Rows per limit kind, at the nodes where the kind depends on a variable: positions from node
+  // 1 + first_free on (q_0 is given, and with FixFirst q_1 follows from it and the fixed u_0),
+  // velocities from first_free (velocity level, qd_k = f(q_k, u_k)) or 1 + first_free
+  // (acceleration level), accelerations at every node they depend on. A row no variable can
+  // change would make every QP inconsistent once the predicted state violated it.
+  static constexpr int position_first_node = 1 + first_free;
+  static constexpr int position_nodes = Limits.position ? K - position_first_node : 0;
+  static constexpr int velocity_first_node = velocity_level ? first_free : 1 + first_free;
+  static constexpr int velocity_nodes = Limits.velocity ? K - velocity_first_node : 0;
   static constexpr int acceleration_nodes = Limits.acceleration ? (velocity_level ? K : free_nodes) : 0;
-  static constexpr int velocity_first_node = velocity_level ? first_free : 1;
   static constexpr int acceleration_first_node = velocity_level ? 0 : first_free;
 
   static constexpr int num_variables = N * free_nodes;
@@ -85,7 +89,8 @@ public:
         }
       }
     };
-    kind(1, position_nodes, [&](int i) { return model_.q_min[at(i)]; }, [&](int i) { return model_.q_max[at(i)]; });
+    kind(position_first_node, position_nodes, [&](int i) { return model_.q_min[at(i)]; },
+         [&](int i) { return model_.q_max[at(i)]; });
     kind(velocity_first_node, velocity_nodes, [&](int i) { return -model_.qd_max[at(i)]; },
          [&](int i) { return model_.qd_max[at(i)]; });
     kind(acceleration_first_node, acceleration_nodes, [&](int i) { return -model_.qdd_max[at(i)]; },
@@ -332,7 +337,7 @@ private:
           g.template segment<N>(row) = k < n_nodes ? value(k) : Vec::Zero().eval();
         }
       };
-      kind(1, position_nodes, [&](int k) { return q_[at(k)]; });
+      kind(position_first_node, position_nodes, [&](int k) { return q_[at(k)]; });
       kind(velocity_first_node, velocity_nodes, [&](int k) { return qd_[at(k)]; });
       kind(acceleration_first_node, acceleration_nodes, [&](int k) { return acceleration(k); });
     }
@@ -352,7 +357,7 @@ private:
   // j - 1 (central differences of the velocities) or j.
   [[nodiscard]] static constexpr std::array<RowKind, 3> row_kinds(int j)
   {
-    return {RowKind{0, 1, position_nodes, j + 1},
+    return {RowKind{0, position_first_node, position_nodes, j + 1},
             RowKind{N * position_nodes, velocity_first_node, velocity_nodes, velocity_level ? j : j + 1},
             RowKind{N * (position_nodes + velocity_nodes), acceleration_first_node, acceleration_nodes,
                     velocity_level ? j - 1 : j}};

@@ -106,7 +106,7 @@ using PkcServo = ServoTask<kJoints, kTaskDim, kCapsules, kPkcNodes, Trajectory>;
 using PkcMpc = MpcTask<kJoints, kTaskDim, kCapsules, kPkcNodes, PkcPlanner, Trajectory>;
 // The same PKC with one variable per node, the control's coordinate in the nullspace basis at each
 // horizon's start (benchmark B3 measures both): the same executed motion from a controller of
-// 88 kB instead of 470 kB, for targets where RAM is the constraint. Same plans, servo and buffer.
+// 87 kB instead of 464 kB, for targets where RAM is the constraint. Same plans, servo and buffer.
 using PkcNullspacePlanner = firmware::PkcPlanner<models::Panda, kPkcNodes, pkc::IkLevel::velocity,
                                                  LimitRows{true, true, false}, PkcObjective,
                                                  ControlCoordinates::nullspace_basis>;

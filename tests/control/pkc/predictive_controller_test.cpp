@@ -147,6 +147,28 @@ TEST(PredictiveController, AHorizonWhoseSolveFailsAtItsStartReportsThatSolve)
   EXPECT_EQ(controller->report().function_evaluations, 1);
 }
 
+// A horizon whose first step, fixed by the applied control, ends beyond a joint limit (as when
+// the executed motion runs a little past a bound the last plan held active) still gets a plan:
+// that step's rows, which no variable can change, are not constraints of the horizon.
+TEST(PredictiveController, AFirstStepBeyondAJointLimitStillGivesAPlan)
+{
+  ChainEvaluation<7, 6> e;
+  Vec7 q0 = b3::start();
+  ASSERT_NE(evaluate_chain(panda, q0, PseudoInverseSettings{}, Derivatives::none, e), PseudoInverseStatus::singular);
+  int joint = 0;
+  e.pinv.nullspace.diagonal().maxCoeff(&joint);
+  q0(joint) = panda.q_max[static_cast<std::size_t>(joint)] - 1e-3;
+  ASSERT_NE(evaluate_chain(panda, q0, PseudoInverseSettings{}, Derivatives::none, e), PseudoInverseStatus::singular);
+  const StraightLineTrajectory<6> line(e.pose, b3::goal(), b3::duration);
+  // N u moves the joint outwards at 1 rad/s: q_1 ends 0.1 rad beyond its limit.
+  const Vec7 u_applied = Vec7::Unit(joint) / e.pinv.nullspace(joint, joint);
+  const Vec7 qd1 = velocity_ik(e, line.at(0.0), u_applied, IkGains{});
+  ASSERT_GT(q0(joint) + 0.1 * qd1(joint), panda.q_max[static_cast<std::size_t>(joint)] + 0.05);
+  auto controller = std::make_unique<Controller>(panda, kB3Cost, PkcSettings{}, b3_settings(InitialGuess::asc));
+  EXPECT_EQ(controller->solve(line, 0.0, q0, qd1, u_applied), PlannerStatus::done);
+  EXPECT_EQ(controller->solver_status(), optim::SolveStatus::converged);
+}
+
 TEST(PredictiveControllerB3, FirstControlOfEveryHorizonContinuesTheAppliedOne)
 {
   const B3Run run = run_b3(InitialGuess::shifted_previous);

@@ -184,14 +184,41 @@ TEST(ShootingProblem, AccelerationLevelDerivativesMatchCentralDifferencesPanda)
   check_derivatives(*p, 5);
 }
 
-TEST(ShootingProblem, RowCountsMatchTheReferenceMpcSize)
+TEST(ShootingProblem, RowCountsMatchTheReferenceMpcSizeWithoutTheFixedFirstStep)
 {
-  // benchmarks.md B3: 98 variables (u_2..u_15, u_1 fixed) and the 392 one-sided position and
-  // velocity limits as 196 two-sided rows.
+  // benchmarks.md B3: 98 variables (u_2..u_15, u_1 fixed) and 392 one-sided position and
+  // velocity limits, 196 two-sided rows; of them the 7 position rows of the node after the fixed
+  // control follow from the predicted state and u_1 alone, and are left out.
   using P = ShootingProblem<models::Panda, 15, IkLevel::velocity, LimitRows{true, true, false}, true, PandaObjective>;
   static_assert(P::num_variables == 98);
-  static_assert(P::num_inequality == 196);
+  static_assert(P::num_inequality == 196 - 7);
   SUCCEED();
+}
+
+// Every limit row of an active node depends on some variable (its central-difference row is not
+// zero): a row no variable can change makes every QP inconsistent once the predicted state
+// violates it, as near a limit that the last plan held active.
+template <typename P>
+void expect_every_limit_row_to_depend_on_a_variable(const auto& model)
+{
+  auto p = std::make_unique<P>(model, kPlanarCost, PkcSettings{});
+  set_up_horizon(*p, model, Eigen::Vector3d(0.5, 0.6, 0.0), 2.0, 8);
+  SplitMix64 rng(5);
+  const typename P::X x = test::random_vector<P::num_variables>(rng, 0.5);
+  const auto numeric_dg = central_difference_limit_jacobian(*p, x);
+  for (int row = 0; row < P::num_inequality; ++row) {
+    EXPECT_GT(numeric_dg->row(row).template lpNorm<Eigen::Infinity>(), 1e-9) << "row " << row;
+  }
+}
+
+TEST(ShootingProblem, WithContinuityEveryLimitRowDependsOnAVariable)
+{
+  expect_every_limit_row_to_depend_on_a_variable<
+      ShootingProblem<models::Planar4, 8, IkLevel::velocity, kAllLimits, true, PlanarObjective>>(planar);
+  expect_every_limit_row_to_depend_on_a_variable<
+      ShootingProblem<models::Planar4, 8, IkLevel::acceleration, kAllLimits, true, PlanarObjective>>(planar);
+  expect_every_limit_row_to_depend_on_a_variable<
+      ShootingProblem<models::Planar4, 8, IkLevel::acceleration, kAllLimits, false, PlanarObjective>>(planar);
 }
 
 // Each row is one joint's position, velocity or acceleration at one node, bounded by the model's
@@ -213,7 +240,7 @@ TEST(ShootingProblem, LimitRowsAreTheSimulatedJointStatesWithinTheModelLimits)
   p->inequality_bounds(lower, upper);
   const double h = p->horizon().h;
   int row = 0;
-  for (int k = 1; k < 10; ++k, row += 4) {  // positions of nodes 1..K-1
+  for (int k = 2; k < 10; ++k, row += 4) {  // positions of nodes 2..K-1: q_1 follows from the fixed u_0
     for (int i = 0; i < 4; ++i) {
       EXPECT_EQ(g(row + i), k < active ? p->q(k)(i) : 0.0) << "position node " << k;
       EXPECT_EQ(lower(row + i), k < active ? planar.q_min[i] : -INFINITY);
