@@ -29,7 +29,7 @@ enum class ScheduleStatus : std::uint8_t {
   servo_not_highest_priority,
   budget_exceeds_period,
   task_table_out_of_order,   // tasks[i].id must be TaskId i
-  mpc_without_work_budget,   // budget_work_units <= 0: the deterministic backend could never run it
+  mpc_without_work_budget,   // budget_work_units (Linux: mpc_units_per_slice) <= 0: the MPC could never run
   servo_period_mismatch,     // a task integrates or predicts with a servo period other than the minor frame
   mpc_period_mismatch,       // the MPC task's deadline period differs from its scheduled period
   plan_wait_below_first_plan, // the servo would stop for a stale plan before the first plan starts

@@ -36,7 +36,7 @@ struct RealtimeSettings {
   // How long the release waits, polling, for the servo's snapshot of the boundary tick when that
   // tick runs late; after it the job predicts from the older snapshot.
   std::int64_t mpc_snapshot_wait_ns = 2'000'000;
-  int mpc_units_per_slice = 1;                  // clock checked between slices
+  int mpc_units_per_slice = 1;  // clock checked between slices; <= 0 is refused (the job could never progress)
   // A servo tick that starts later than this after its scheduled time stops the arm
   // (StopReason::overrun): behind by more, the drives get stale, bunched set-points.
   std::int64_t servo_max_lateness_ns = 5'000'000;
@@ -86,11 +86,15 @@ public:
   }
 
   // Runs `frames` minor frames, then stops both threads. Blocks. On a schedule that fails
-  // validate_tasks() (the table and the tasks' periods) nothing runs and the report says why.
+  // validate_tasks() (the table and the tasks' periods), or an MPC slice of no work units, nothing
+  // runs and the report says why.
   RealtimeRunReport run_frames(std::int64_t frames)
   {
     report_ = RealtimeRunReport{};
     report_.schedule = validate_tasks(schedule_, *servo_, mpc_);
+    if (report_.schedule == ScheduleStatus::ok && mpc_ != nullptr && settings_.mpc_units_per_slice <= 0) {
+      report_.schedule = ScheduleStatus::mpc_without_work_budget;
+    }
     if (report_.schedule != ScheduleStatus::ok) {
       return report_;
     }

@@ -1,7 +1,7 @@
 // The Linux real-time backend with the real tasks: it runs every servo tick and releases the
 // MPC each major frame, whether or not the process may use SCHED_FIFO (it then reports
 // degraded instead of failing), and nothing when a task is configured for another period than
-// the schedule's. Counts only: timing is never a pass/fail criterion here.
+// the schedule's or an MPC slice of no work. Counts only: timing is never a pass/fail criterion here.
 
 #include "firmware/runtime/linux_realtime_executive.hpp"
 #include "tests/firmware/panda_rig.hpp"
@@ -54,6 +54,22 @@ TEST(LinuxRealtimeExecutive, RunsNothingWhenTheMpcTaskIsConfiguredForAnotherPeri
   EXPECT_EQ(report.schedule, ScheduleStatus::mpc_period_mismatch);
   EXPECT_EQ(report.stats.minor_frames, 0U);
   EXPECT_EQ(rig->servo.ticks(), 0U);
+}
+
+// A slice of zero work units would leave every MPC job without progress until its deadline.
+TEST(LinuxRealtimeExecutive, RunsNothingWhenAnMpcSliceHasNoWorkUnits)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  ASSERT_TRUE(rig->started);
+  linux_rt::RealtimeSettings settings;
+  settings.mpc_units_per_slice = 0;
+  linux_rt::LinuxRealtimeExecutive<panda::Servo, test::PandaRig<>::Mpc> exec(default_schedule(), rig->servo, &rig->mpc,
+                                                                            settings, 0);
+  const linux_rt::RealtimeRunReport report = exec.run_frames(300);
+  EXPECT_EQ(report.schedule, ScheduleStatus::mpc_without_work_budget);
+  EXPECT_EQ(report.stats.minor_frames, 0U);
+  EXPECT_EQ(rig->servo.ticks(), 0U);
+  EXPECT_EQ(rig->mpc.cycles(), 0U);
 }
 
 TEST(RealtimeRunReport, IsDegradedWhenTheMpcThreadFailedToStart)

@@ -191,21 +191,140 @@ TEST(ConjugateGradient, AConstantAddedToTheObjectiveDoesNotLoosenTheGradientTest
 }
 
 // Every accepted step is one of descent with Armijo's sufficient decrease, checked on the
-// iterates themselves: f+ <= f + c1 grad^T (x+ - x), grad^T (x+ - x) < 0.
+// iterates themselves: f+ <= f + c1 grad^T (x+ - x), grad^T (x+ - x) < 0. The interpolated
+// refinement moves most accepted steps to a quadratic's minimiser, which meets Armijo for any
+// c1 < 1/2, so only a c1 near 1/2 shows whether the trials are tested for more than a decrease.
 TEST(ConjugateGradient, EveryAcceptedStepDescendsWithSufficientDecrease)
 {
-  IterateLog<Unconstrained<test::hs::ExtendedRosenbrock10>> p;
-  const ConjugateGradientSettings s = tight();
-  ConjugateGradient<decltype(p)> cg(s);
-  ASSERT_EQ(cg.solve(p, test::hs::ExtendedRosenbrock10::start()), SolveStatus::converged);
-  ASSERT_GT(p.iterates.size(), 20u);
-  for (std::size_t k = 1; k < p.iterates.size(); ++k) {
-    const auto& before = p.iterates[k - 1];
-    const auto& after = p.iterates[k];
-    const double slope = before.grad.dot(after.x - before.x);
-    EXPECT_LT(slope, 0.0) << "step " << k;
-    EXPECT_LE(after.f, before.f + s.armijo * slope) << "step " << k;
+  for (const double armijo : {1e-4, 0.1, 0.3, 0.45}) {
+    IterateLog<Unconstrained<test::hs::ExtendedRosenbrock10>> p;
+    ConjugateGradientSettings s = tight();
+    s.armijo = armijo;
+    ConjugateGradient<decltype(p)> cg(s);
+    ASSERT_EQ(cg.solve(p, test::hs::ExtendedRosenbrock10::start()), SolveStatus::converged) << armijo;
+    ASSERT_GT(p.iterates.size(), 20u);
+    for (std::size_t k = 1; k < p.iterates.size(); ++k) {
+      const auto& before = p.iterates[k - 1];
+      const auto& after = p.iterates[k];
+      const double slope = before.grad.dot(after.x - before.x);
+      EXPECT_LT(slope, 0.0) << "step " << k;
+      EXPECT_LE(after.f, before.f + s.armijo * slope) << "c1 " << armijo << ", step " << k;
+    }
   }
+}
+
+// P recording every point it is asked for, value trial or gradient, in order.
+template <typename P>
+struct EvaluationLog : P {
+  static constexpr int n = P::num_variables;
+  struct Point {
+    Vector<n> x;
+    bool gradient;  // false: a value-only line-search trial
+    Vector<n> grad;
+  };
+  std::vector<Point> points;
+  bool evaluate_value(const Vector<n>& x, double& f)
+  {
+    points.push_back({x, false, Vector<n>::Zero()});
+    return P::evaluate_value(x, f);
+  }
+  bool evaluate_gradient(const Vector<n>& x, double& f, Vector<n>& grad)
+  {
+    const bool ok = P::evaluate_value(x, f) && P::evaluate_gradient(x, f, grad);
+    points.push_back({x, true, grad});
+    return ok;
+  }
+};
+
+double cosine(const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return a.dot(b) / (a.norm() * b.norm()); }
+
+// The directions are Polak–Ribière+ (N&W eq. 5.45), rebuilt here from the iterates and their
+// gradients alone: d_0 = -g_0, d_k = beta_k d_{k-1} - g_k with beta_k = max(0, g_k^T (g_k -
+// g_{k-1}) / |g_{k-1}|^2), or -g_k where that is no descent direction; the first trial from x_k lies along d_k. The start
+// is asymmetric, so that the ten variables do not move as five copies of one pair, and the first
+// n - 1 iterations include both a clipped beta and ones far from Fletcher–Reeves'.
+TEST(ConjugateGradient, EachDirectionIsPolakRibierePlusOfTheLastOne)
+{
+  using Problem = EvaluationLog<Unconstrained<test::hs::ExtendedRosenbrock10>>;
+  Problem p;
+  Vector<10> x0 = test::hs::ExtendedRosenbrock10::start();
+  for (int i = 0; i < 10; ++i) {
+    x0(i) += 0.07 * i;
+  }
+  ConjugateGradient<Problem> cg(tight());
+  cg.start(p, x0);
+  ASSERT_EQ(cg.step(p, 9), SolveStatus::running);  // all before the periodic restart at n = 10
+
+  std::vector<std::size_t> gradient_at;
+  for (std::size_t i = 0; i < p.points.size(); ++i) {
+    if (p.points[i].gradient) {
+      gradient_at.push_back(i);
+    }
+  }
+  ASSERT_EQ(gradient_at.size(), 10u);
+  Vector<10> d = -p.points[0].grad;
+  int clipped = 0;
+  int unlike_fletcher_reeves = 0;
+  int restarts = 0;
+  for (std::size_t k = 0; k + 1 < gradient_at.size(); ++k) {
+    const Problem::Point& at = p.points[gradient_at[k]];
+    if (k > 0) {
+      const Problem::Point& before = p.points[gradient_at[k - 1]];
+      const double polak_ribiere = at.grad.dot(at.grad - before.grad) / before.grad.squaredNorm();
+      const double fletcher_reeves = at.grad.squaredNorm() / before.grad.squaredNorm();
+      clipped += polak_ribiere < 0.0 ? 1 : 0;
+      unlike_fletcher_reeves += std::abs(std::max(0.0, polak_ribiere) - fletcher_reeves) > 0.1 * fletcher_reeves ? 1 : 0;
+      d = std::max(0.0, polak_ribiere) * d - at.grad;
+      if (!(at.grad.dot(d) < 0.0)) {  // not a descent direction: restart
+        d = -at.grad;
+        ++restarts;
+      }
+    }
+    const Problem::Point& first_trial = p.points[gradient_at[k] + 1];
+    ASSERT_FALSE(first_trial.gradient);
+    EXPECT_GT(cosine(first_trial.x - at.x, d), 1.0 - 1e-10) << "iteration " << k;
+    EXPECT_GT(cosine(p.points[gradient_at[k + 1]].x - at.x, d), 1.0 - 1e-10) << "iteration " << k;
+  }
+  EXPECT_EQ(cg.report().restarts, restarts);
+  EXPECT_GE(clipped, 1);
+  EXPECT_GE(unlike_fletcher_reeves, 3);
+}
+
+// A line search that fails along a conjugate direction is not the end: the iteration is
+// retried along -grad. The double refuses every value trial from the third iterate that is not
+// along its steepest descent, as a domain boundary through that iterate would.
+TEST(ConjugateGradient, RetriesAFailedConjugateLineSearchAlongSteepestDescent)
+{
+  struct BlockedFromTheThirdIterate : IllConditionedQuadratic {
+    int gradients = 0;
+    int refused = 0;
+    Vector<8> x_last = Vector<8>::Zero();
+    Vector<8> g_last = Vector<8>::Zero();
+    bool evaluate_value(const Vector<8>& x, double& f)
+    {
+      if (gradients == 3 && cosine(x - x_last, -g_last) < 1.0 - 1e-12) {
+        ++refused;
+        return false;
+      }
+      return IllConditionedQuadratic::evaluate_value(x, f);
+    }
+    bool evaluate_gradient(const Vector<8>& x, double& f, Vector<8>& grad)
+    {
+      ++gradients;
+      x_last = x;
+      IllConditionedQuadratic::evaluate_gradient(x, f, grad);
+      g_last = grad;
+      return true;
+    }
+  };
+  BlockedFromTheThirdIterate p;
+  const Vector<8> x_star = p.A.ldlt().solve(p.b);
+  ConjugateGradient<BlockedFromTheThirdIterate> cg(tight(1e-5));
+  ASSERT_EQ(cg.solve(p, Vector<8>::Zero()), SolveStatus::converged);
+  EXPECT_GT(p.refused, 0);
+  EXPECT_GE(cg.report().restarts, 1);
+  EXPECT_LE((p.A * cg.x() - p.b).lpNorm<Eigen::Infinity>(), 1e-5);
+  EXPECT_LT((cg.x() - x_star).norm(), 1e-4);
 }
 
 TEST(ConjugateGradient, BacktracksIntoTheDomainOfTheObjective)
