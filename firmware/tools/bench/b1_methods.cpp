@@ -13,22 +13,6 @@ namespace {
 constexpr auto planar = models::planar4();
 using Shooting = ShootingProblem<models::Planar4, kB1MaxNodes, IkLevel::velocity, kNoLimitRows, false, B1Objective>;
 
-double seconds_since(std::chrono::steady_clock::time_point t0)
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-template <typename Problem>
-void set_up_global_horizon(Problem& p, const B1Trajectory& tr)
-{
-  auto& hz = p.horizon();
-  hz.node_count = tr.node_count;
-  hz.h = 0.1;
-  hz.t0 = 0.0;
-  hz.q_initial = tr.q_start;
-  hz.sample(tr.line);
-}
-
 optim::SqpSettings b1_sqp_settings()
 {
   optim::SqpSettings s;
@@ -50,15 +34,6 @@ std::vector<Eigen::Vector4d> controls_of(const Shooting& p, const Shooting::X& x
   return u;
 }
 
-Shooting::X pack(const std::vector<Eigen::Vector4d>& u)
-{
-  Shooting::X x = Shooting::X::Zero();
-  for (std::size_t k = 0; k < u.size(); ++k) {
-    x.segment<4>(static_cast<Eigen::Index>(4 * k)) = u[k];
-  }
-  return x;
-}
-
 // One problem and one solver per method, allocated once and reused for every trajectory, as the
 // firmware allocates its controller once: no solve pays the first touch of their pages.
 struct ShootingSolve {
@@ -69,10 +44,10 @@ struct ShootingSolve {
 B1Solution solve_shooting(ShootingSolve& objects, const B1Trajectory& tr, ObjectiveGradient gradient)
 {
   Shooting& p = *objects.problem;
-  set_up_global_horizon(p, tr);
+  set_up_global_horizon(p.horizon(), tr);
   p.set_objective_gradient(gradient);
   const auto t0 = std::chrono::steady_clock::now();
-  const Shooting::X x0 = pack(b1_asc_guess(tr));
+  const Shooting::X x0 = stacked_controls<Shooting::X>(b1_asc_guess(tr));
   const optim::SolveStatus status = objects.solver->solve(p, x0);
   B1Solution s;
   s.seconds = seconds_since(t0);
@@ -84,10 +59,10 @@ B1Solution solve_shooting(ShootingSolve& objects, const B1Trajectory& tr, Object
 
 B1Solution solve_shooting_slsqp(Shooting& p, const B1Trajectory& tr)
 {
-  set_up_global_horizon(p, tr);
+  set_up_global_horizon(p.horizon(), tr);
   p.set_objective_gradient(ObjectiveGradient::adjoint);
   const auto t0 = std::chrono::steady_clock::now();
-  Shooting::X x = pack(b1_asc_guess(tr));
+  Shooting::X x = stacked_controls<Shooting::X>(b1_asc_guess(tr));
   NloptSlsqp<Shooting> slsqp;
   const SlsqpResult r = slsqp.solve(p, x, 1e-10, 1e-8, 5000);
   B1Solution s;

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include <chrono>
 #include <functional>
 #include <string>
 #include <vector>
@@ -48,6 +49,33 @@ std::vector<B1Method> b1_methods(const BenchOptions& options);
 
 // ASC initial guess of the seed: rollout with u_k = -k grad_q l(q_k), k = 1.
 std::vector<Eigen::Vector4d> b1_asc_guess(const B1Trajectory& tr);
+
+inline double seconds_since(std::chrono::steady_clock::time_point t0)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// One horizon spanning the whole trajectory (global mode), nodes h_PKC = 0.1 s apart.
+template <typename Horizon>
+void set_up_global_horizon(Horizon& hz, const B1Trajectory& tr)
+{
+  hz.node_count = tr.node_count;
+  hz.h = 0.1;
+  hz.t0 = 0.0;
+  hz.q_initial = tr.q_start;
+  hz.sample(tr.line);
+}
+
+// Node controls stacked into a method's control vector, zero beyond the trajectory's nodes.
+template <typename Vector>
+Vector stacked_controls(const std::vector<Eigen::Vector4d>& u)
+{
+  Vector x = Vector::Zero();
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    x.template segment<4>(static_cast<Eigen::Index>(4 * k)) = u[k];
+  }
+  return x;
+}
 
 }  // namespace pkc::bench
 

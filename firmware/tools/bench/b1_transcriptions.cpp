@@ -18,31 +18,6 @@ using Collocation =
     CollocationProblem<models::Planar4, kB1MaxNodes, IkLevel::velocity, kNoLimitRows, false, B1Objective>;
 using Indirect = IndirectGradientMethod<models::Planar4, kB1MaxNodes, IkLevel::velocity, B1Objective>;
 
-double seconds_since(std::chrono::steady_clock::time_point t0)
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-template <typename Horizon>
-void set_up(Horizon& hz, const B1Trajectory& tr)
-{
-  hz.node_count = tr.node_count;
-  hz.h = 0.1;
-  hz.t0 = 0.0;
-  hz.q_initial = tr.q_start;
-  hz.sample(tr.line);
-}
-
-template <typename Vector>
-Vector pack(const std::vector<Eigen::Vector4d>& u)
-{
-  Vector x = Vector::Zero();
-  for (std::size_t k = 0; k < u.size(); ++k) {
-    x.template segment<4>(static_cast<Eigen::Index>(4 * k)) = u[k];
-  }
-  return x;
-}
-
 optim::SqpSettings collocation_sqp_settings()
 {
   optim::SqpSettings s;
@@ -75,9 +50,9 @@ struct CollocationSolve {
 B1Solution solve_collocation(CollocationSolve& objects, const B1Trajectory& tr, double defect_theta)
 {
   Collocation& p = *objects.problem;
-  set_up(p.horizon(), tr);
+  set_up_global_horizon(p.horizon(), tr);
   const auto t0 = std::chrono::steady_clock::now();
-  const bool guessed = p.initial_guess_from(pack<Collocation::Controls>(b1_asc_guess(tr)), *objects.x0);
+  const bool guessed = p.initial_guess_from(stacked_controls<Collocation::Controls>(b1_asc_guess(tr)), *objects.x0);
   p.set_defect_theta(defect_theta);
   const optim::SolveStatus status = guessed ? objects.solver->solve(p, *objects.x0) : optim::SolveStatus::non_finite;
   B1Solution sol;
@@ -92,9 +67,9 @@ B1Solution solve_collocation(CollocationSolve& objects, const B1Trajectory& tr, 
 
 B1Solution solve_indirect(Indirect& method, const B1Trajectory& tr)
 {
-  set_up(method.horizon(), tr);
+  set_up_global_horizon(method.horizon(), tr);
   const auto t0 = std::chrono::steady_clock::now();
-  const optim::SolveStatus status = method.solve(pack<Indirect::U>(b1_asc_guess(tr)));
+  const optim::SolveStatus status = method.solve(stacked_controls<Indirect::U>(b1_asc_guess(tr)));
   B1Solution sol;
   sol.seconds = seconds_since(t0);
   // line_search_failed here means the Armijo test reached the round-off floor of the cost; the
