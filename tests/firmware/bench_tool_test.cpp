@@ -272,6 +272,32 @@ TEST(PkcBench, AQuickRunWritesEveryBenchmarkAndNoMethodFails)
   fs::remove_all(dir);
 }
 
+// Every method reuses its problem and solver for all trajectories and repeats: a solve that
+// depended on what the objects solved before would give repeats that differ, which B1 counts
+// as a failure (NaN). Trajectory 1's first solve follows trajectory 0's, its second its own.
+TEST(PkcBench, RepeatedB1SolvesReturnTheSameControls)
+{
+  const fs::path dir = fs::temp_directory_path() / ("pkc_bench_repeat_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const CommandResult run = run_command(kBench + " --bench B1 --seeds 0,1 --repeat 2 --out " + dir.string());
+  ASSERT_EQ(run.exit_status, 0) << run.output;
+  EXPECT_NE(read_text(dir / "summary.md").find("the median of 2 solves"), std::string::npos);
+  const Csv csv = read_csv(dir / "b1_random_trajectories.csv");
+  ASSERT_EQ(csv.rows.size(), 2U);
+  int scored = 0;
+  for (std::size_t c = 0; c < csv.header.size(); ++c) {
+    const std::string& name = csv.header[c];
+    if (name.size() > 7 && name.compare(name.size() - 7, 7, "_L_impr") == 0 && name != "asc_guess_L_impr") {
+      ++scored;
+      for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+        EXPECT_TRUE(std::isfinite(csv.number(r, static_cast<int>(c)))) << name << " on row " << r;
+      }
+    }
+  }
+  EXPECT_EQ(scored, 6);
+  fs::remove_all(dir);
+}
+
 TEST(PkcBench, AnUnknownBenchmarkIsRefusedBeforeAnyRuns)
 {
   const fs::path dir = fs::temp_directory_path() / ("pkc_bench_arguments_" + std::to_string(getpid()));

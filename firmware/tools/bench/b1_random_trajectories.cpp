@@ -80,6 +80,33 @@ namespace {
 // Methods whose executed L_impr is within this of the best on a trajectory reached the same optimum.
 constexpr double kEqualOptimum = 0.01;
 
+// Each method's solution of `tr`, timed as the median of `repeat` solves, the methods taking
+// turns so that a slow phase of the machine does not fall on one method only. A method whose
+// repeats disagree is not deterministic and its solution counts as failed.
+std::vector<B1Solution> solve_repeatedly(const std::vector<B1Method>& methods, const B1Trajectory& tr, int repeat,
+                                         int seed)
+{
+  std::vector<B1Solution> first(methods.size());
+  std::vector<std::vector<double>> seconds(methods.size());
+  for (int r = 0; r < repeat; ++r) {
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      progress("B1 trajectory " + std::to_string(seed) + " (T = " + format(tr.duration, 1) + " s), solve " +
+               std::to_string(r + 1) + "/" + std::to_string(repeat) + ": " + methods[m].name);
+      B1Solution sol = methods[m].solve(tr);
+      seconds[m].push_back(sol.seconds);
+      if (r == 0) {
+        first[m] = std::move(sol);
+      } else if (sol.ok != first[m].ok || sol.u_nodes != first[m].u_nodes) {
+        first[m].ok = false;
+      }
+    }
+  }
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    first[m].seconds = median(seconds[m]);
+  }
+  return first;
+}
+
 // The fastest competing method (seconds not NaN) on the latest trajectory (the last entry of
 // each L_impr column) among those within kEqualOptimum of the best L_impr there.
 std::size_t fastest_at_equal_optimum(const std::vector<std::vector<double>>& improvement,
@@ -136,9 +163,9 @@ std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles&
     double best_time = 1e300;
     int best = -1;
     std::vector<double> competing_seconds(methods.size(), std::numeric_limits<double>::quiet_NaN());
+    const std::vector<B1Solution> solutions = solve_repeatedly(methods, tr, options.repeat, seed);
     for (std::size_t m = 0; m < methods.size(); ++m) {
-      progress("B1 trajectory " + std::to_string(seed) + " (T = " + format(tr.duration, 1) + " s): " + methods[m].name);
-      const B1Solution sol = methods[m].solve(tr);
+      const B1Solution& sol = solutions[m];
       const double L = b1_executed_cost(tr, sol.u_nodes);
       const double impr = sol.ok ? (L - L_rmrc) / L_rmrc : std::numeric_limits<double>::quiet_NaN();
       const double t_rel = sol.seconds / tr.duration;
@@ -195,8 +222,10 @@ std::string run_b1_random_trajectories(const BenchOptions& options, OutputFiles&
   t.add_row({"ASC guess, executed (the start of every method)", format_pm(100 * sg.mean, 100 * sg.stddev, 1), "n/a",
              "n/a", "n/a", "n/a", "n/a", "n/a"});
   md << t.str() << "\n"
-     << "Each time is one solve, after one untimed solve per method (every method reuses its objects, as the "
-        "firmware does). \"Fastest at an equal optimum\" counts a trajectory for the fastest method among those "
+     << "Each time is the median of " << options.repeat
+     << " solves of the trajectory (the methods taking turns), after one untimed solve per method (every method "
+        "reuses its objects, as the firmware does); a method whose repeats return controls that differ in any bit counts as failed. \"Fastest at an "
+        "equal optimum\" counts a trajectory for the fastest method among those "
         "whose L_impr is within "
      << format(100.0 * kEqualOptimum, 0)
      << " pp of the best: a method that stops early in a shallower minimum does not win there.\n\n";

@@ -38,7 +38,7 @@ Runs the PKC benchmarks of shared/spec/benchmarks.md and prints seed-style markd
   --methods LIST   restrict methods: shooting,collocation,indirect,slsqp (default: all)
   --seeds LIST     B1 trajectory indices (0..49), items N or A-B (A <= B), comma separated,
                    e.g. 0-49, 0-9 or 3,7,10-12 (default: 0-49)
-  --repeat N       repetitions of timed runs, 1..1000: B2 solves, B3 closed loops (default 3)
+  --repeat N       repetitions of timed runs, 1..1000: B1 and B2 solves, B3 closed loops (default 3)
   --quick          a smaller run for smoke testing: B1 seeds 0-4 and repeat 1, unless --seeds
                    or --repeat is given (explicit options win, in any order)
   --out DIR        output folder for CSV, SVG and summary.md (default: bench-results)
