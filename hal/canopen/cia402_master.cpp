@@ -329,7 +329,8 @@ void Cia402Master::transmit_rpdo(DriveChannel& drive)
   const PowerGoal goal = drive.fault == JointFault::none || drive.fault == JointFault::drive_fault
                              ? goal_
                              : PowerGoal::quick_stop;
-  drive.rpdo.controlword = next_controlword(drive.power, goal, drive.fault_reset_pending, drive.rpdo.controlword);
+  drive.rpdo.controlword = next_controlword(drive.power, goal, drive.fault_reset_pending, drive.rpdo.controlword,
+                                            (drive.tpdo.statusword & statusword::kTargetReached) != 0);
   if (drive.power == PowerState::operation_enabled && target_given) {
     drive.rpdo.target_position = drive.target_position;
     drive.rpdo.velocity_offset = drive.target_velocity;
@@ -402,7 +403,11 @@ void Cia402Master::request(JointRequest request)
     break;
   case JointRequest::fault_reset:
     for (DriveChannel& drive : drives_) {
-      drive.fault_reset_pending = true;
+      // Acknowledges the faults there are now: a drive that faults after the request, before
+      // its next statusword is read, is not reset by it.
+      drive.fault_reset_pending = drive.phase == DrivePhase::failed || drive.fault == JointFault::drive_fault ||
+                                  drive.power == PowerState::fault ||
+                                  drive.power == PowerState::fault_reaction_active;
       // Master-side faults clear; they are raised again next cycle if their cause persists.
       if (drive.fault == JointFault::heartbeat_lost || drive.fault == JointFault::pdo_timeout ||
           drive.fault == JointFault::target_out_of_range) {

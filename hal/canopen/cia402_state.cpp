@@ -30,7 +30,8 @@ PowerState decode_statusword(std::uint16_t statusword)
   }
 }
 
-std::uint16_t next_controlword(PowerState state, PowerGoal goal, bool fault_reset, std::uint16_t previous)
+std::uint16_t next_controlword(PowerState state, PowerGoal goal, bool fault_reset, std::uint16_t previous,
+                               bool halted)
 {
   using namespace controlword;
   if (state == PowerState::fault) {
@@ -38,6 +39,10 @@ std::uint16_t next_controlword(PowerState state, PowerGoal goal, bool fault_rese
       return kDisableVoltage;
     }
     return (previous & kFaultResetBit) != 0 ? kDisableVoltage : kFaultReset;
+  }
+  // Option codes 1..4 leave quick stop active by themselves once stopped; 5..8 report it in bit 10.
+  if (state == PowerState::quick_stop_active && !halted) {
+    return kQuickStop;
   }
   if (goal == PowerGoal::quick_stop) {
     // Quick stop only means something while voltage is applied; elsewhere keep the drive off.
@@ -56,7 +61,7 @@ std::uint16_t next_controlword(PowerState state, PowerGoal goal, bool fault_rese
   case PowerState::operation_enabled:
     return kEnableOperation;
   case PowerState::quick_stop_active:
-    // Leave quick stop through switch on disabled (quick stop option codes 1..4).
+    // Halted: leave quick stop through switch on disabled.
     return kDisableVoltage;
   default:
     return kDisableVoltage;

@@ -33,6 +33,9 @@ inline constexpr std::uint16_t kQuickStop = 1u << 5;  // 0 = quick stop active
 inline constexpr std::uint16_t kSwitchOnDisabled = 1u << 6;
 inline constexpr std::uint16_t kWarning = 1u << 7;
 inline constexpr std::uint16_t kRemote = 1u << 9;
+// Also set in quick stop active once the drive stands still, by drives whose quick stop option
+// code (0x605A) is 5..8 and which therefore stay there.
+inline constexpr std::uint16_t kTargetReached = 1u << 10;
 inline constexpr std::uint16_t kInternalLimitActive = 1u << 11;
 inline constexpr std::uint16_t kFollowsCommand = 1u << 12;  // CSP: drive follows the target
 }  // namespace statusword
@@ -59,7 +62,11 @@ enum class PowerGoal : std::uint8_t { operation_enabled, switched_off, quick_sto
 // Controlword that moves a drive in `state` one transition towards `goal`. In fault the
 // controlword alternates 0x0000 / 0x0080 when `fault_reset` is requested, so the drive sees the
 // rising edge of bit 7 that CiA 402 requires; `previous` is the controlword sent last cycle.
-std::uint16_t next_controlword(PowerState state, PowerGoal goal, bool fault_reset, std::uint16_t previous);
+// A quick stop under way is kept up whatever the goal until the drive has stopped: Disable voltage
+// in quick stop active (transition 12) switches the power stage off and lets a moving joint coast.
+// `halted` is statusword bit 10 (kTargetReached).
+std::uint16_t next_controlword(PowerState state, PowerGoal goal, bool fault_reset, std::uint16_t previous,
+                               bool halted);
 
 const char* to_string(PowerState state);
 

@@ -8,15 +8,23 @@ namespace pkc::hal::canopen {
 std::size_t build_setup_sequence(PdoLayout layout, std::uint8_t node, const CycleTiming& timing,
                                  SetupSequence& steps)
 {
+  // Milliseconds and microseconds first, the time bases drives document most; then 10^-4 and
+  // 10^-5, which a period such as 500 us needs (500 digits do not fit the u8 at 10^-6).
+  struct TimeBase {
+    std::int64_t ns;
+    std::int8_t exponent;
+  };
+  constexpr TimeBase kTimeBases[] = {{1'000'000, -3}, {1'000, -6}, {100'000, -4}, {10'000, -5}};
   std::uint8_t period_value = 0;
   std::int8_t period_exponent = 0;
-  if (timing.cycle_ns % 1'000'000 == 0 && timing.cycle_ns / 1'000'000 <= 255 && timing.cycle_ns > 0) {
-    period_value = static_cast<std::uint8_t>(timing.cycle_ns / 1'000'000);
-    period_exponent = -3;
-  } else if (timing.cycle_ns % 1'000 == 0 && timing.cycle_ns / 1'000 <= 255 && timing.cycle_ns > 0) {
-    period_value = static_cast<std::uint8_t>(timing.cycle_ns / 1'000);
-    period_exponent = -6;
-  } else {
+  for (const TimeBase& base : kTimeBases) {
+    if (timing.cycle_ns > 0 && timing.cycle_ns % base.ns == 0 && timing.cycle_ns / base.ns <= 255) {
+      period_value = static_cast<std::uint8_t>(timing.cycle_ns / base.ns);
+      period_exponent = base.exponent;
+      break;
+    }
+  }
+  if (period_value == 0) {
     return 0;
   }
   std::size_t count = 0;

@@ -24,8 +24,8 @@ struct SdoStep {
 inline constexpr std::size_t kMaxSetupSteps = 40;
 using SetupSequence = std::array<SdoStep, kMaxSetupSteps>;
 
-// Returns the number of steps written to `steps`; 0 if the cycle cannot be expressed in 0x60C2
-// (value u8 times 10^-3 s or 10^-6 s).
+// Returns the number of steps written to `steps`; 0 if the cycle is not a u8 value times 10^-3,
+// 10^-4, 10^-5 or 10^-6 s in 0x60C2.
 std::size_t build_setup_sequence(PdoLayout layout, std::uint8_t node, const CycleTiming& timing,
                                  SetupSequence& steps);
 

@@ -126,19 +126,31 @@ TEST(Cia402, DecodesEveryStatuswordPattern)
 
 TEST(Cia402, ControlwordWalksToOperationEnabled)
 {
-  EXPECT_EQ(next_controlword(PowerState::switch_on_disabled, PowerGoal::operation_enabled, false, 0), 0x0006);
-  EXPECT_EQ(next_controlword(PowerState::ready_to_switch_on, PowerGoal::operation_enabled, false, 0), 0x0007);
-  EXPECT_EQ(next_controlword(PowerState::switched_on, PowerGoal::operation_enabled, false, 0), 0x000F);
-  EXPECT_EQ(next_controlword(PowerState::operation_enabled, PowerGoal::operation_enabled, false, 0), 0x000F);
-  EXPECT_EQ(next_controlword(PowerState::operation_enabled, PowerGoal::quick_stop, false, 0), 0x0002);
-  EXPECT_EQ(next_controlword(PowerState::operation_enabled, PowerGoal::switched_off, false, 0), 0x0006);
+  EXPECT_EQ(next_controlword(PowerState::switch_on_disabled, PowerGoal::operation_enabled, false, 0, false), 0x0006);
+  EXPECT_EQ(next_controlword(PowerState::ready_to_switch_on, PowerGoal::operation_enabled, false, 0, false), 0x0007);
+  EXPECT_EQ(next_controlword(PowerState::switched_on, PowerGoal::operation_enabled, false, 0, false), 0x000F);
+  EXPECT_EQ(next_controlword(PowerState::operation_enabled, PowerGoal::operation_enabled, false, 0, false), 0x000F);
+  EXPECT_EQ(next_controlword(PowerState::operation_enabled, PowerGoal::quick_stop, false, 0, false), 0x0002);
+  EXPECT_EQ(next_controlword(PowerState::operation_enabled, PowerGoal::switched_off, false, 0, false), 0x0006);
+}
+
+// Disable voltage in quick stop active would switch the power stage off mid-ramp (transition 12).
+TEST(Cia402, QuickStopIsKeptUntilTheDriveHasHalted)
+{
+  for (const PowerGoal goal : {PowerGoal::operation_enabled, PowerGoal::switched_off, PowerGoal::quick_stop}) {
+    EXPECT_EQ(next_controlword(PowerState::quick_stop_active, goal, false, 0x0002, false), 0x0002);
+  }
+  // Halted (bit 10, quick stop option codes 5..8): leave through switch on disabled, or stay.
+  EXPECT_EQ(next_controlword(PowerState::quick_stop_active, PowerGoal::operation_enabled, false, 0x0002, true), 0x0000);
+  EXPECT_EQ(next_controlword(PowerState::quick_stop_active, PowerGoal::switched_off, false, 0x0002, true), 0x0000);
+  EXPECT_EQ(next_controlword(PowerState::quick_stop_active, PowerGoal::quick_stop, false, 0x0002, true), 0x0002);
 }
 
 TEST(Cia402, FaultResetIsARisingEdge)
 {
-  EXPECT_EQ(next_controlword(PowerState::fault, PowerGoal::operation_enabled, false, 0x000F), 0x0000);
-  EXPECT_EQ(next_controlword(PowerState::fault, PowerGoal::operation_enabled, true, 0x0000), 0x0080);
-  EXPECT_EQ(next_controlword(PowerState::fault, PowerGoal::operation_enabled, true, 0x0080), 0x0000);
+  EXPECT_EQ(next_controlword(PowerState::fault, PowerGoal::operation_enabled, false, 0x000F, false), 0x0000);
+  EXPECT_EQ(next_controlword(PowerState::fault, PowerGoal::operation_enabled, true, 0x0000, false), 0x0080);
+  EXPECT_EQ(next_controlword(PowerState::fault, PowerGoal::operation_enabled, true, 0x0080, false), 0x0000);
 }
 
 TEST(Pdo, FdLayoutCarriesTargetsAndFeedForwardInOneFrame)
@@ -299,7 +311,7 @@ TEST(SetupSequence, MapsVelocityIntoASecondTpdoOnClassicCan)
 TEST(SetupSequence, WritesTheInterpolationPeriodAsMantissaAndPowerOfTen)
 {
   // 0x60C2: sub 1 the period's digits (u8), sub 2 its power of ten (i8), so 250 us is 250 x 10^-6
-  // and 5 ms is 5 x 10^-3; a period neither expresses exactly is refused.
+  // and 5 ms is 5 x 10^-3; a period no power of ten from -3 to -6 expresses exactly is refused.
   SetupSequence steps;
   CycleTiming timing;
   timing.cycle_ns = 250'000;
@@ -310,6 +322,12 @@ TEST(SetupSequence, WritesTheInterpolationPeriodAsMantissaAndPowerOfTen)
   ASSERT_GT(build_setup_sequence(PdoLayout::fd, 1, timing, steps), 4u);
   EXPECT_EQ(steps[3].value, 5u);
   EXPECT_EQ(steps[4].value, 0xFDu);  // -3
+  // 500 us (2 kHz) has 500 digits at 10^-6, too many for the u8: 5 x 10^-4 (sub 2 is an i8 power
+  // of ten, CiA 402-2; drives document -4 besides -3, e.g. Elmo's DSP 402 guide).
+  timing.cycle_ns = 500'000;
+  ASSERT_GT(build_setup_sequence(PdoLayout::fd, 1, timing, steps), 4u);
+  EXPECT_EQ(steps[3].value, 5u);
+  EXPECT_EQ(steps[4].value, 0xFCu);  // -4
   timing.cycle_ns = 1'234'567;
   EXPECT_EQ(build_setup_sequence(PdoLayout::fd, 1, timing, steps), 0u);
   timing.cycle_ns = 300'000'000;  // 300 ms: more digits than a u8 holds at 10^-3

@@ -421,6 +421,24 @@ TEST_F(PandaLoopback, DriveFaultReportsEmcyAndResetsToOperationEnabled)
   EXPECT_EQ(rig_.joints.health(4).emcy_code, canopen::emcy_code::kNoError);
 }
 
+// A fault reset acknowledges the faults there are when it is requested. Here none is: joint 5
+// faults (a following error, say, whose cause is gone at once) just after the request, and its
+// Fault must still wait for a reset requested once it is seen.
+TEST_F(PandaLoopback, AFaultResetRequestedBeforeADriveFaultDoesNotResetIt)
+{
+  ASSERT_TRUE(rig_.bring_up());
+  rig_.joints.request(JointRequest::fault_reset);
+  rig_.network.drive(4).inject_fault(canopen::emcy_code::kFollowingError);
+  rig_.network.drive(4).clear_fault_cause();
+  for (int k = 0; k < 10; ++k) {
+    rig_.tick();
+  }
+  EXPECT_EQ(rig_.network.drive(4).power_state(), canopen::PowerState::fault);
+  EXPECT_EQ(rig_.joints.health(4).fault, JointFault::drive_fault);
+  rig_.joints.request(JointRequest::fault_reset);
+  EXPECT_GE(rig_.tick_until([this] { return rig_.joints.ready(); }, 20), 0);
+}
+
 // Lets heartbeats run, then silences joint 7's; returns the ticks until the master reports it
 // lost (100 if never). The consumer timeout is 25 ms and the last heartbeat was up to 10 ms
 // before silencing, so detection takes 15..27 ticks.
@@ -552,6 +570,37 @@ TEST_F(PandaLoopback, QuickStopBringsDrivesToRestAndDisabled)
     EXPECT_EQ(rig_.joints.health(i).power, DrivePower::disabled);
     EXPECT_EQ(rig_.network.drive(i).velocity(), 0.0);
   }
+}
+
+// A quick stop, once begun, runs to standstill whatever is requested next: Disable voltage in
+// quick stop active (CiA 402 transition 12) switches the power stage off, and a moving joint then
+// coasts. Joint 1 moves at 1 rad/s, a 50 ms ramp at the drive's 20 rad/s^2, when enable is
+// requested again one tick into its quick stop.
+TEST_F(PandaLoopback, AQuickStopRunsToStandstillWhenEnableIsRequestedDuringIt)
+{
+  ASSERT_TRUE(rig_.bring_up());
+  const std::int64_t t0 = rig_.t;
+  for (int k = 0; k < 100; ++k) {
+    rig_.tick([t0](std::int64_t t, const States&, Targets& targets) {
+      targets[0].position = kComfort[0] + 1.0 * static_cast<double>(t - t0) * 1e-9;
+      targets[0].velocity = 1.0;
+    });
+  }
+  const sim::SimulatedDrive& drive = rig_.network.drive(0);
+  ASSERT_GT(drive.velocity(), 0.9);
+  rig_.joints.request(JointRequest::quick_stop);
+  ASSERT_GE(rig_.tick_until([&] { return drive.power_state() == canopen::PowerState::quick_stop_active; }, 5), 0);
+  rig_.joints.request(JointRequest::enable);
+  double speed_when_it_left = std::abs(drive.velocity());
+  for (int k = 0; k < 100 && drive.power_state() == canopen::PowerState::quick_stop_active; ++k) {
+    speed_when_it_left = std::abs(drive.velocity());
+    rig_.tick();
+  }
+  EXPECT_NE(drive.power_state(), canopen::PowerState::quick_stop_active);
+  // Within one tick's deceleration of standstill: the ramp ended, not the power stage.
+  EXPECT_LE(speed_when_it_left, 20.0 * 1e-3 + 1e-9);
+  // Then the enable request applies.
+  EXPECT_GE(rig_.tick_until([this] { return rig_.joints.ready(); }, 20), 0);
 }
 
 std::vector<double> sine_run_positions()
