@@ -126,6 +126,7 @@ public:
     report_.stats = stats_;
     report_.stats.mpc_slice = mpc_slice_;
     report_.stats.mpc_cycle = mpc_cycle_;
+    report_.stats.mpc_work_units = mpc_work_units_;
     report_.servo_wakeup_latency = wakeup_;
     return report_;
   }
@@ -186,7 +187,8 @@ private:
       const auto task_now = [this] { return time_base_ns_ + (monotonic_ns() - report_.t0_ns); };
       while (mpc_->busy() && monotonic_ns() < next_release) {
         const std::int64_t start = monotonic_ns();
-        mpc_->step(settings_.mpc_units_per_slice, task_now);  // a job done past its deadline is late
+        // A job done past its deadline is late; its units count as the deterministic backend counts them.
+        mpc_work_units_ += static_cast<std::uint64_t>(mpc_->step(settings_.mpc_units_per_slice, task_now));
         const std::int64_t slice = monotonic_ns() - start;
         mpc_slice_.record(slice);
         job_time += slice;
@@ -209,6 +211,7 @@ private:
   ExecutionStats wakeup_;        // servo thread
   ExecutionStats mpc_slice_;     // MPC thread
   ExecutionStats mpc_cycle_;     // MPC thread
+  std::uint64_t mpc_work_units_ = 0;  // MPC thread
 };
 
 }  // namespace pkc::firmware::linux_rt

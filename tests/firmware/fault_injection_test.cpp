@@ -68,6 +68,38 @@ TEST(MpcFallback, WithoutAnyPlanForLongerThanTheStaleTimeoutTheServoStops)
   EXPECT_EQ(first_time(rig->servo.log(), EventKind::safety_stop), 3'001 * kMs);
 }
 
+// Before any plan has come, the stale timeout runs from the servo's start, not from time 0 (the
+// demo's servo starts when the drives are ready).
+TEST(MpcFallback, WithoutAnyPlanTheStaleTimeoutRunsFromTheServoStart)
+{
+  auto rig = scripted({});
+  constexpr std::int64_t t0 = 37 * kMs;
+  ASSERT_EQ(rig->servo.start(t0), ServoStartStatus::ok);
+  for (std::int64_t t = t0; t <= t0 + 500 * kMs; t += kMs) {
+    rig->servo.tick(t);
+  }
+  EXPECT_EQ(rig->servo.mode(), ServoMode::asc);
+  rig->servo.tick(t0 + 501 * kMs);
+  EXPECT_EQ(rig->servo.stop_reason(), StopReason::stale_plan);
+}
+
+// The servo checks a plan itself when it takes it, not only when it becomes active: a plan with a
+// NaN control stops the arm in the tick that finds it, even if it would start later.
+TEST(SafetyMonitor, APlanWithANanControlStopsTheArmInTheTickThatTakesIt)
+{
+  auto rig = scripted({});
+  ASSERT_TRUE(rig->started);
+  rig->servo.tick(0);
+  panda::Plan plan;
+  plan.start_ns = 100 * kMs;
+  plan.node_count = 16;
+  plan.u[5](1) = std::numeric_limits<double>::quiet_NaN();
+  rig->plans.write(plan);
+  rig->servo.tick(kMs);
+  EXPECT_EQ(rig->servo.stop_reason(), StopReason::non_finite);
+  EXPECT_EQ(first_time(rig->servo.log(), EventKind::safety_stop), kMs);
+}
+
 TEST(MpcFallback, AFewFailedSolvesAreBridgedByThePreviousPlanWithoutAsc)
 {
   auto rig = scripted({10, 12, test::PlannerFault::fail, 0});

@@ -42,6 +42,23 @@ TEST(LinuxRealtimeExecutive, RunsEveryServoTickAndEveryMpcReleaseEvenWhenDegrade
   }
 }
 
+// The report's MPC work units are the units the jobs ran, as on the deterministic backend: each
+// ASC-planner job takes 10 prediction units (99 Euler steps, 10 per unit) and one unit per node
+// (16). A completed job ran all 26, a late or aborted one at most that.
+TEST(LinuxRealtimeExecutive, CountsTheMpcWorkUnitsItRan)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  ASSERT_TRUE(rig->started);
+  linux_rt::LinuxRealtimeExecutive<panda::Servo, test::PandaRig<>::Mpc> exec(default_schedule(), rig->servo, &rig->mpc,
+                                                                            linux_rt::RealtimeSettings{}, 0);
+  const linux_rt::RealtimeRunReport report = exec.run_frames(300);
+  ASSERT_NE(report.mpc_thread.status, linux_rt::ThreadStart::failed);
+  constexpr std::uint64_t kUnitsPerJob = 10 + 16;
+  EXPECT_GT(report.stats.mpc_work_units, 0U);
+  EXPECT_GE(report.stats.mpc_work_units, kUnitsPerJob * rig->mpc.plans_published());
+  EXPECT_LE(report.stats.mpc_work_units, kUnitsPerJob * rig->mpc.cycles());
+}
+
 TEST(LinuxRealtimeExecutive, RunsNothingWhenTheMpcTaskIsConfiguredForAnotherPeriod)
 {
   test::RigOptions options;
