@@ -30,4 +30,18 @@ namespace pkc::linalg {
   return (s0 + s1) + (s2 + s3);
 }
 
+// dot(a, b, n) for a b that is zero outside the ascending indices idx[0..count): the same bits,
+// since each nonzero term goes to the partial sum dot() gives it, in dot()'s order, and a zero
+// term leaves a partial sum unchanged (a finite). O(count) instead of O(n).
+[[nodiscard]] inline double sparse_dot(const double* a, const double* b, int n, const int* idx, int count)
+{
+  double s[4] = {0.0, 0.0, 0.0, 0.0};
+  const int blocked = n > 0 ? n - n % 4 : 0;
+  for (int j = 0; j < count; ++j) {
+    const int i = idx[j];
+    s[i < blocked ? i % 4 : 0] += a[i] * b[i];
+  }
+  return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
 }  // namespace pkc::linalg

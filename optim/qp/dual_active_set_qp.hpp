@@ -214,8 +214,22 @@ private:
       }
       normal_(n) = sign * elastic_in_(i);
     }
+    // Normals of collocation defects or of one joint's limits touch a few variables: over
+    // their nonzeros alone, J^T normal costs O(n nnz) instead of O(n^2), with the same bits.
+    int nonzeros = 0;
     for (int k = 0; k < nva_; ++k) {
-      dvec_(k) = linalg::dot(factor_column(k), normal_.data(), nva_);
+      if (normal_(k) != 0.0) {
+        normal_support_[static_cast<std::size_t>(nonzeros++)] = k;
+      }
+    }
+    if (4 * nonzeros <= nva_) {
+      for (int k = 0; k < nva_; ++k) {
+        dvec_(k) = linalg::sparse_dot(factor_column(k), normal_.data(), nva_, normal_support_.data(), nonzeros);
+      }
+    } else {
+      for (int k = 0; k < nva_; ++k) {
+        dvec_(k) = linalg::dot(factor_column(k), normal_.data(), nva_);
+      }
     }
   }
 
@@ -411,13 +425,9 @@ private:
         d_norm2 += dvec_(k) * dvec_(k);
       }
       for (int k = q_; k < nva_; ++k) {
-        const double dk = dvec_(k);
-        d2_norm2 += dk * dk;
-        const double* Jk = factor_column(k);
-        for (int i = 0; i < nva_; ++i) {
-          direction_(i) += Jk[i] * dk;
-        }
+        d2_norm2 += dvec_(k) * dvec_(k);
       }
+      add_factor_columns_times_dvec();
       for (int k = 0; k < q_; ++k) {
         r_(k) = dvec_(k);
       }
@@ -472,6 +482,34 @@ private:
     }
   }
 
+  // direction += J2 d2, column by column as a running sum per entry; four columns per pass over
+  // direction give the same bits with a quarter of its loads and stores.
+  void add_factor_columns_times_dvec()
+  {
+    double* z = direction_.data();
+    int k = q_;
+    for (; k + 4 <= nva_; k += 4) {
+      const double* J0 = factor_column(k);
+      const double* J1 = factor_column(k + 1);
+      const double* J2 = factor_column(k + 2);
+      const double* J3 = factor_column(k + 3);
+      const double d0 = dvec_(k);
+      const double d1 = dvec_(k + 1);
+      const double d2 = dvec_(k + 2);
+      const double d3 = dvec_(k + 3);
+      for (int i = 0; i < nva_; ++i) {
+        z[i] = (((z[i] + J0[i] * d0) + J1[i] * d1) + J2[i] * d2) + J3[i] * d3;
+      }
+    }
+    for (; k < nva_; ++k) {
+      const double* Jk = factor_column(k);
+      const double dk = dvec_(k);
+      for (int i = 0; i < nva_; ++i) {
+        z[i] += Jk[i] * dk;
+      }
+    }
+  }
+
   // Column k of J: the caller's inverse factor until the active set first changes, then the copy
   // the Givens rotations update. Without a constraint entering (often so in an SQP's unconstrained
   // steps) the n x n copy is never made.
@@ -502,23 +540,18 @@ private:
     for (int j = nva_ - 1; j > q_; --j) {
       const double a = dvec_(j - 1);
       const double b = dvec_(j);
+      const auto jj = static_cast<std::size_t>(j);
+      rotated_[jj] = b != 0.0;
       if (b == 0.0) {
         continue;
       }
       const double h = std::hypot(a, b);
-      const double c = a / h;
-      const double s = b / h;
+      rotation_c_[jj] = a / h;
+      rotation_s_[jj] = b / h;
       dvec_(j - 1) = h;
       dvec_(j) = 0.0;
-      double* Ja = J_.data() + (j - 1) * nv;
-      double* Jb = J_.data() + j * nv;
-      for (int i = 0; i < nva_; ++i) {
-        const double ja = Ja[i];
-        const double jb = Jb[i];
-        Ja[i] = c * ja + s * jb;
-        Jb[i] = -s * ja + c * jb;
-      }
     }
+    rotate_factor_columns();
     for (int i = 0; i <= q_; ++i) {
       R_(i, q_) = dvec_(i);
     }
@@ -528,6 +561,48 @@ private:
     u_[k] = u;
     active_flag_[static_cast<std::size_t>(id)] = true;
     ++q_;
+  }
+
+  // Applies the rotations of columns (j - 1, j) of J, j = nva - 1 down to q + 1, as
+  // [J_{j-1} J_j] <- [c J_{j-1} + s J_j, -s J_{j-1} + c J_j], a block of rows at a time: the
+  // running column j - 1 stays in registers instead of being stored and reloaded by the next
+  // rotation. Each entry sees the operations of one rotation after another, in the same order,
+  // so J gets the bits of rotating whole columns pair by pair.
+  void rotate_factor_columns()
+  {
+    constexpr int kRows = 16;
+    double* J = J_.data();
+    for (int i0 = 0; i0 < nva_; i0 += kRows) {
+      const int rows = nva_ - i0 < kRows ? nva_ - i0 : kRows;
+      double t[kRows];
+      const double* last = J + static_cast<Eigen::Index>(nva_ - 1) * nv + i0;
+      for (int r = 0; r < rows; ++r) {
+        t[r] = last[r];
+      }
+      for (int j = nva_ - 1; j > q_; --j) {
+        double* Ja = J + static_cast<Eigen::Index>(j - 1) * nv + i0;
+        double* Jb = J + static_cast<Eigen::Index>(j) * nv + i0;
+        const auto jj = static_cast<std::size_t>(j);
+        if (!rotated_[jj]) {
+          for (int r = 0; r < rows; ++r) {
+            Jb[r] = t[r];
+            t[r] = Ja[r];
+          }
+          continue;
+        }
+        const double c = rotation_c_[jj];
+        const double s = rotation_s_[jj];
+        for (int r = 0; r < rows; ++r) {
+          const double ja = Ja[r];
+          Jb[r] = -s * ja + c * t[r];
+          t[r] = c * ja + s * t[r];
+        }
+      }
+      double* first = J + static_cast<Eigen::Index>(q_) * nv + i0;
+      for (int r = 0; r < rows; ++r) {
+        first[r] = t[r];
+      }
+    }
   }
 
   // Removes active entry k: shifts R's columns left, restores triangularity by Givens on rows.
@@ -626,6 +701,10 @@ private:
   Vector<nv> direction_;
   Vector<nv> r_;
   Vector<nv> normal_;
+  std::array<int, nv> normal_support_{};  // indices of normal_'s nonzeros
+  std::array<double, nv> rotation_c_{};     // the Givens rotations append_active applies to J
+  std::array<double, nv> rotation_s_{};
+  std::array<bool, nv> rotated_{};          // false: dvec_(j) was already zero, no rotation
   Vector<mi> slack_;
   Vector<mi> slack_lo_;
   Vector<mi> row_value_;

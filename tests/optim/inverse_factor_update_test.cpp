@@ -11,7 +11,9 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace {
@@ -141,6 +143,33 @@ TEST(LinalgDot, EqualsTheSumOfProductsForEveryTailLength)
       expected += a[static_cast<std::size_t>(i)] * b[static_cast<std::size_t>(i)];
     }
     EXPECT_EQ(pkc::linalg::dot(a.data(), b.data(), len), expected) << "length " << len;
+  }
+}
+
+// The QP picks the sparse form by the normal's nonzero count, so both must give the same bits:
+// non-integer data, where the order of summation shows, every length and every support.
+TEST(LinalgDot, SparseFormGivesTheBitsOfTheDenseOne)
+{
+  constexpr int kMax = 11;
+  std::array<double, kMax> a{};
+  for (int i = 0; i < kMax; ++i) {
+    a[static_cast<std::size_t>(i)] = std::sin(1.0 + 0.7 * i) * std::pow(10.0, (i % 5) - 2);
+  }
+  for (int len = 0; len <= kMax; ++len) {
+    for (unsigned support = 0; support < (1U << len); ++support) {
+      std::array<double, kMax> b{};
+      std::array<int, kMax> idx{};
+      int count = 0;
+      for (int i = 0; i < len; ++i) {
+        if ((support >> i) & 1U) {
+          b[static_cast<std::size_t>(i)] = std::cos(0.3 + 1.9 * i) * std::pow(10.0, 2 - (i % 4));
+          idx[static_cast<std::size_t>(count++)] = i;
+        }
+      }
+      const double dense = pkc::linalg::dot(a.data(), b.data(), len);
+      const double sparse = pkc::linalg::sparse_dot(a.data(), b.data(), len, idx.data(), count);
+      ASSERT_EQ(std::memcmp(&dense, &sparse, sizeof dense), 0) << "length " << len << ", support " << support;
+    }
   }
 }
 
