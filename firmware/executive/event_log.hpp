@@ -12,7 +12,9 @@ enum class EventKind : std::uint8_t {
   plan_published,        // detail: plan sequence
   plan_activated,        // servo switched to a new plan; detail: sequence
   mpc_failed,            // planner reported failure; detail: MPC cycle
-  mpc_non_finite,        // planner returned a plan with a non-finite value; detail: MPC cycle
+  // Planner returned a plan the servo must not take: a non-finite control, no or more than K
+  // nodes, a spacing <= 0 or a start other than the job's deadline; detail: MPC cycle.
+  mpc_invalid_plan,
   mpc_deadline_miss,     // job not done at its deadline; detail: MPC cycle
   mpc_aborted,           // job still running one major frame after its deadline; detail: MPC cycle
   mpc_release_skipped,   // release while the previous job was still running; detail: MPC cycle

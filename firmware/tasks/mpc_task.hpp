@@ -234,7 +234,7 @@ private:
       return;
     }
     if (!valid(plan)) {
-      log_.record(now_ns, EventKind::mpc_non_finite, job_cycle_);
+      log_.record(now_ns, EventKind::mpc_invalid_plan, job_cycle_);
       note_no_plan(deadline_ns_);
       return;
     }

@@ -161,7 +161,7 @@ void run_frames(Method method, R& runtime, SessionJoints& joints, const panda::R
   result.previous_plan_fallbacks = runtime.mpc.previous_plan_fallbacks();
   result.asc_fallbacks = runtime.servo.asc_fallbacks();
   result.deadline_misses = runtime.mpc.deadline_misses();
-  result.mpc_failures = runtime.mpc.log().total(EventKind::mpc_failed) + runtime.mpc.log().total(EventKind::mpc_non_finite);
+  result.mpc_failures = runtime.mpc.log().total(EventKind::mpc_failed) + runtime.mpc.log().total(EventKind::mpc_invalid_plan);
   result.stop_reason = stop_reason_name(runtime.servo.stop_reason());
   result.stats = executive.stats();
 }

@@ -112,21 +112,28 @@ TEST(MpcFallback, AFewFailedSolvesAreBridgedByThePreviousPlanWithoutAsc)
   EXPECT_EQ(rig->mpc.previous_plan_fallbacks(), 3U);
 }
 
-TEST(MpcFallback, ANonFinitePlanIsRejectedNeverReachesTheServoAndIsCounted)
+// A non-finite control, a node spacing of zero (the servo divides by it) and more nodes than the
+// plan holds (the servo would read past its controls) never reach the servo: the MPC task drops
+// the plan and counts it, and the previous plan bridges its frame.
+TEST(MpcFallback, AnInvalidPlanIsRejectedNeverReachesTheServoAndIsCounted)
 {
-  auto rig = scripted({5, 5, test::PlannerFault::non_finite, 0});
-  for (int f = 0; f < 1'000; ++f) {
-    rig->executive.run_frames(1);
-    for (const hal::JointTarget& t : rig->arm.last_targets()) {
-      ASSERT_TRUE(std::isfinite(t.position) && std::isfinite(t.velocity)) << "frame " << f;
+  for (const test::PlannerFault fault :
+       {test::PlannerFault::non_finite, test::PlannerFault::zero_spacing, test::PlannerFault::too_many_nodes}) {
+    const int which = static_cast<int>(fault);
+    auto rig = scripted({5, 5, fault, 0});
+    for (int f = 0; f < 1'000; ++f) {
+      rig->executive.run_frames(1);
+      for (const hal::JointTarget& t : rig->arm.last_targets()) {
+        ASSERT_TRUE(std::isfinite(t.position) && std::isfinite(t.velocity)) << "fault " << which << ", frame " << f;
+      }
+      ASSERT_TRUE(rig->servo.applied_u().allFinite()) << "fault " << which << ", frame " << f;
     }
-    ASSERT_TRUE(rig->servo.applied_u().allFinite()) << "frame " << f;
+    EXPECT_EQ(rig->mpc.log().total(EventKind::mpc_invalid_plan), 1U) << which;
+    EXPECT_EQ(first_time(rig->mpc.log(), EventKind::fallback_previous_plan), 600 * kMs) << which;
+    EXPECT_EQ(rig->mpc.plans_published(), 9U) << which;  // cycles 0..9 except 5
+    EXPECT_EQ(rig->servo.mode(), ServoMode::plan) << which;
+    EXPECT_EQ(rig->servo.stop_reason(), StopReason::none) << which;
   }
-  EXPECT_EQ(rig->mpc.log().total(EventKind::mpc_non_finite), 1U);
-  EXPECT_EQ(first_time(rig->mpc.log(), EventKind::fallback_previous_plan), 600 * kMs);
-  EXPECT_EQ(rig->mpc.plans_published(), 9U);  // cycles 0..9 except 5
-  EXPECT_EQ(rig->servo.mode(), ServoMode::plan);
-  EXPECT_EQ(rig->servo.stop_reason(), StopReason::none);
 }
 
 TEST(MpcOverrun, AJobPastItsDeadlineIsAMissItsReleaseIsSkippedAndItsLatePlanDiscarded)

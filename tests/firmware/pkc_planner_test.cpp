@@ -124,7 +124,7 @@ TEST(PkcPlanner, KeepsManipulabilityAboveHalfOfTheStartOnTheDeterministicExecuti
   EXPECT_EQ(rig->servo.stop_reason(), StopReason::none);
   EXPECT_EQ(rig->mpc.plans_published(), 60U);
   EXPECT_EQ(rig->mpc.log().total(EventKind::mpc_failed), 0U);
-  EXPECT_EQ(rig->mpc.log().total(EventKind::mpc_non_finite), 0U);
+  EXPECT_EQ(rig->mpc.log().total(EventKind::mpc_invalid_plan), 0U);
   EXPECT_EQ(rig->mpc.deadline_misses(), 0U);
   EXPECT_EQ(rig->mpc.previous_plan_fallbacks(), 0U);
   EXPECT_EQ(rig->servo.asc_fallbacks(), 0U);
@@ -278,7 +278,7 @@ TEST(PkcPlanner, PlansAreStampedOnTheExecutiveClockWhenTheTrajectoryStartsLater)
   ASSERT_TRUE(rig->started);
   rig->executive.run_frames(1'000);
   EXPECT_EQ(rig->mpc.plans_published(), 10U);
-  EXPECT_EQ(rig->mpc.log().total(EventKind::mpc_non_finite), 0U);
+  EXPECT_EQ(rig->mpc.log().total(EventKind::mpc_invalid_plan), 0U);
   EXPECT_EQ(rig->mpc.last_published().start_ns, late.t0_ns + 10 * kPeriod);
   EXPECT_EQ(rig->servo.active_start_ns(), late.t0_ns + 9 * kPeriod);
 }

@@ -9,7 +9,8 @@
 
 namespace pkc::test {
 
-enum class PlannerFault : std::uint8_t { none, fail, non_finite, stall };
+// The invalid plans (non_finite, zero_spacing, too_many_nodes) come from a planner reporting done.
+enum class PlannerFault : std::uint8_t { none, fail, non_finite, zero_spacing, too_many_nodes, stall };
 
 struct PlannerScript {
   std::uint32_t first_cycle = 0xFFFFFFFF;  // faulty cycles: [first_cycle, last_cycle]
@@ -48,20 +49,26 @@ public:
     if (script_.fault == PlannerFault::fail) {
       return firmware::PlannerStatus::failed;
     }
+    plan_ = inner_.plan();
     if (script_.fault == PlannerFault::non_finite) {
-      plan_ = inner_.plan();
       plan_.u[3](2) = std::numeric_limits<double>::quiet_NaN();
-      return status;
+    } else if (script_.fault == PlannerFault::zero_spacing) {
+      plan_.node_spacing_ns = 0;  // the servo would divide by it when interpolating
+    } else if (script_.fault == PlannerFault::too_many_nodes) {
+      plan_.node_count = Plan::max_nodes + 1;  // past the end of the control array
     }
     return status;
   }
 
-  [[nodiscard]] const Plan& plan() const
-  {
-    return faulty_ && script_.fault == PlannerFault::non_finite ? plan_ : inner_.plan();
-  }
+  [[nodiscard]] const Plan& plan() const { return invalid_plan() ? plan_ : inner_.plan(); }
 
 private:
+  [[nodiscard]] bool invalid_plan() const
+  {
+    return faulty_ && (script_.fault == PlannerFault::non_finite || script_.fault == PlannerFault::zero_spacing ||
+                       script_.fault == PlannerFault::too_many_nodes);
+  }
+
   firmware::panda::Planner inner_;
   PlannerScript script_;
   bool faulty_ = false;
