@@ -18,6 +18,9 @@ struct NullspacePlan {
   std::int64_t node_spacing_ns = 100'000'000;  // h_PKC
   int node_count = 0;           // nodes in use, <= K
   std::uint32_t sequence = 0;   // increases with every published plan
+  // The executing servo's epoch (its controlled stops so far) in the state the plan was predicted
+  // from: a servo stopped since then has restarted from another state and does not take it.
+  std::uint32_t servo_epoch = 0;
   // Zero, not Eigen's uninitialised default: nodes past node_count are copied and compared too.
   std::array<Eigen::Matrix<double, N, 1>, K> u = zero_controls();
 

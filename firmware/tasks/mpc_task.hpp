@@ -84,6 +84,15 @@ public:
       previous_ = Plan{};
       return outcome == MpcRelease::aborted_and_started ? MpcRelease::aborted_servo_stopped : MpcRelease::servo_stopped;
     }
+    // Stopped and restarted between two releases: the servo dropped every plan of the earlier
+    // epoch, those it held and those published since, so the prediction must not follow them.
+    if (last_.servo_epoch != s.servo_epoch) {
+      last_ = Plan{};
+    }
+    if (previous_.servo_epoch != s.servo_epoch) {
+      previous_ = Plan{};
+    }
+    job_epoch_ = s.servo_epoch;
     predicted_ = s.command;
     predicted_t_ns_ = s.t_ns;
     deadline_ns_ = t_ns + settings_.period_ns;
@@ -241,6 +250,7 @@ private:
     previous_ = last_;
     last_ = plan;
     last_.sequence = ++sequence_;
+    last_.servo_epoch = job_epoch_;
     plans_->write(last_);
     log_.record(now_ns, EventKind::plan_published, last_.sequence);
   }
@@ -272,6 +282,7 @@ private:
   bool missed_ = false;
   std::uint32_t cycle_ = 0;
   std::uint32_t job_cycle_ = 0;
+  std::uint32_t job_epoch_ = 0;  // the servo epoch of the snapshot the job predicts from
   std::uint32_t sequence_ = 0;
   std::int64_t deadline_ns_ = 0;
   JointCommand<N> predicted_;

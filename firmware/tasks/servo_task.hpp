@@ -115,6 +115,7 @@ public:
       if (reason != StopReason::none) {
         stop_reason_ = reason;
         mode_ = ServoMode::stopping;
+        ++epoch_;  // plans predicted before now assume a motion this stop ends
         log_.record(t_ns, EventKind::safety_stop, static_cast<std::uint32_t>(reason));
       }
     }
@@ -193,6 +194,11 @@ private:
       reason = reason == StopReason::none ? StopReason::non_finite : reason;
       return;
     }
+    if (incoming.servo_epoch != epoch_) {
+      // Planned from a state before a stop; the MPC task drops it too once it sees the new epoch.
+      log_.record(t_ns, EventKind::plan_of_earlier_epoch, incoming.sequence);
+      return;
+    }
     plans_slots_[1 - active_slot_] = incoming;
     has_pending_ = true;
   }
@@ -260,6 +266,7 @@ private:
     s.command = cmd_;
     s.mode = mode_;
     s.tick = ticks_;
+    s.servo_epoch = epoch_;
     snapshots_->publish();
   }
 
@@ -284,6 +291,7 @@ private:
   StopReason requested_stop_ = StopReason::none;
   std::int64_t t0_ns_ = 0;
   std::uint64_t ticks_ = 0;
+  std::uint32_t epoch_ = 0;  // controlled stops begun
   std::uint64_t limited_joint_ticks_ = 0;
   double task_position_error_ = 0.0;
   EventLog<kLogCapacity> log_;

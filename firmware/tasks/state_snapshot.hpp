@@ -33,6 +33,7 @@ struct StateSnapshot {
   JointCommand<N> command;         // the target just written
   ServoMode mode = ServoMode::asc;
   std::uint64_t tick = 0;
+  std::uint32_t servo_epoch = 0;   // controlled stops begun so far; plans carry the epoch they were predicted in
 };
 
 }  // namespace pkc::firmware

@@ -90,5 +90,28 @@ TEST(MpcTask, PredictedInitialStateIsTheServoCommandAtThePlanStart)
   EXPECT_EQ(compared, 30);
 }
 
+// A servo stopped and restarted within one major frame has dropped its plans: the next job
+// predicts it on the ASC fallback, as it runs, not on the plan it dropped.
+TEST(MpcTask, AfterARestartWithinAMajorFrameThePredictionIsTheServoCommand)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  ASSERT_TRUE(rig->started);
+  rig->executive.run_frames(150);
+  rig->servo.request_stop(StopReason::overrun);
+  while (rig->servo.mode() != ServoMode::stopped && rig->executive.now_ns() < 199'000'000) {
+    rig->executive.run_frames(1);
+  }
+  ASSERT_EQ(rig->servo.mode(), ServoMode::stopped);
+  ASSERT_EQ(rig->servo.start(rig->executive.now_ns()), ServoStartStatus::ok);
+  while (rig->executive.now_ns() < 299'000'000) {
+    rig->executive.run_frames(1);
+  }
+  rig->executive.run_frames(1);  // the tick at 299 ms commands the state for 300 ms
+  const MpcSnapshot<7>& predicted = rig->mpc.last_prediction();
+  ASSERT_EQ(predicted.t_ns, 300'000'000);
+  EXPECT_EQ(std::memcmp(predicted.state.q.data(), rig->servo.command().q.data(), sizeof(double) * 7), 0);
+  EXPECT_EQ(std::memcmp(predicted.state.qd.data(), rig->servo.command().qd.data(), sizeof(double) * 7), 0);
+}
+
 }  // namespace
 }  // namespace pkc::firmware

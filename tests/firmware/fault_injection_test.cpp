@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 
@@ -134,6 +135,38 @@ TEST(MpcFallback, AnInvalidPlanIsRejectedNeverReachesTheServoAndIsCounted)
     EXPECT_EQ(rig->servo.mode(), ServoMode::plan) << which;
     EXPECT_EQ(rig->servo.stop_reason(), StopReason::none) << which;
   }
+}
+
+// A job that runs across a stop and restart publishes a plan predicted from the motion the stop
+// ended. Cycle 2 (released at 0.2 s) needs 10 + 200 stalled + 16 units, 57 frames at 4 per frame:
+// it publishes at about 0.257 s, after the servo has stopped (from 0.21 s) and restarted. The
+// servo drops that plan and runs on the ASC law; the next job predicts that, bit for bit.
+TEST(MpcFallback, APlanPredictedBeforeAStopIsNotTakenAfterTheRestart)
+{
+  auto rig = scripted({2, 2, test::PlannerFault::stall, 200});
+  rig->executive.run_frames(210);
+  rig->servo.request_stop(StopReason::overrun);
+  while (rig->servo.mode() != ServoMode::stopped && rig->executive.now_ns() < 250 * kMs) {
+    rig->executive.run_frames(1);
+  }
+  ASSERT_EQ(rig->servo.mode(), ServoMode::stopped);
+  ASSERT_EQ(rig->mpc.plans_published(), 2U);  // cycle 2's plan is not out yet
+  ASSERT_EQ(rig->servo.start(rig->executive.now_ns()), ServoStartStatus::ok);
+  while (rig->executive.now_ns() < 300 * kMs) {
+    rig->executive.run_frames(1);
+  }
+  EXPECT_EQ(rig->mpc.plans_published(), 3U);
+  EXPECT_EQ(rig->servo.log().total(EventKind::plan_of_earlier_epoch), 1U);
+  while (rig->executive.now_ns() < 399 * kMs) {
+    rig->executive.run_frames(1);
+  }
+  EXPECT_EQ(rig->servo.active_sequence(), 0U);
+  EXPECT_EQ(rig->servo.mode(), ServoMode::asc);
+  rig->executive.run_frames(1);  // the tick at 399 ms commands the state for 400 ms
+  const MpcSnapshot<7>& predicted = rig->mpc.last_prediction();
+  ASSERT_EQ(predicted.t_ns, 400 * kMs);
+  EXPECT_EQ(std::memcmp(predicted.state.q.data(), rig->servo.command().q.data(), sizeof(double) * 7), 0);
+  EXPECT_EQ(std::memcmp(predicted.state.qd.data(), rig->servo.command().qd.data(), sizeof(double) * 7), 0);
 }
 
 TEST(MpcOverrun, AJobPastItsDeadlineIsAMissItsReleaseIsSkippedAndItsLatePlanDiscarded)
