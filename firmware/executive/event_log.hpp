@@ -21,7 +21,6 @@ enum class EventKind : std::uint8_t {
   fallback_previous_plan,  // no new plan for this major frame, previous one still covers; detail: its sequence
   fallback_asc,          // no plan covers now: servo switched to the ASC law
   plan_of_earlier_epoch,  // servo dropped a plan predicted before its last stop; detail: sequence
-  servo_overrun,         // servo exceeded its budget; detail: microseconds over
   safety_stop,           // controlled stop started; detail: StopReason
   stopped,               // controlled stop reached standstill
   count_,

@@ -114,8 +114,10 @@ public:
       RealtimeThreadConfig mpc_config = settings_.mpc;
       mpc_config.realtime = report_.servo_thread.fifo;
       report_.mpc_thread = mpc_thread.start(mpc_config, &LinuxRealtimeExecutive::mpc_body, this);
+    } else if (mpc_ != nullptr) {
+      report_.mpc_thread = ThreadStartResult{ThreadStart::failed, 0, "not started: the servo thread failed to start"};
     } else {
-      report_.mpc_thread = ThreadStartResult{ThreadStart::realtime, 0, ""};
+      report_.mpc_thread = ThreadStartResult{ThreadStart::realtime, 0, ""};  // no MPC task: nothing degraded
     }
     servo_thread.join();
     servo_done_.store(true, std::memory_order_release);

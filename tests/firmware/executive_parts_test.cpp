@@ -69,6 +69,11 @@ TEST(ExecutionStats, MedianAndP99AreWithinOneSixteenthOfTheExactOrderStatistics)
   EXPECT_EQ(stats.count(), 1000U);
   EXPECT_EQ(stats.min_ns(), samples.front());
   EXPECT_EQ(stats.max_ns(), samples.back());
+  double sum = 0.0;  // exact: integers far below 2^53
+  for (std::int64_t s : samples) {
+    sum += static_cast<double>(s);
+  }
+  EXPECT_EQ(stats.mean_ns(), sum / 1000.0);  // the run report prints the mean
   const auto exact_median = static_cast<double>(samples[499]);
   const auto exact_p99 = static_cast<double>(samples[989]);
   EXPECT_NEAR(static_cast<double>(stats.median_ns()), exact_median, exact_median / 16.0);
