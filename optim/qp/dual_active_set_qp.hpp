@@ -565,8 +565,8 @@ private:
 
   // Applies the rotations of columns (j - 1, j) of J, j = nva - 1 down to q + 1, as
   // [J_{j-1} J_j] <- [c J_{j-1} + s J_j, -s J_{j-1} + c J_j], a block of rows at a time: the
-  // running column j - 1 stays in registers instead of being stored and reloaded by the next
-  // rotation. Each entry sees the operations of one rotation after another, in the same order,
+  // running column j - 1 is carried in a 16-entry local block (in L1; SSE2 spills part of it)
+  // instead of being written back to J and read again by the next rotation. Each entry sees the operations of one rotation after another, in the same order,
   // so J gets the bits of rotating whole columns pair by pair.
   void rotate_factor_columns()
   {
