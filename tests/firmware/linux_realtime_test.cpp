@@ -42,12 +42,59 @@ TEST(LinuxRealtimeExecutive, RunsEveryServoTickAndEveryMpcReleaseEvenWhenDegrade
   }
 }
 
-// The report's MPC work units are the units the jobs ran, as on the deterministic backend: each
-// ASC-planner job takes 10 prediction units (99 Euler steps, 10 per unit) and one unit per node
-// (16). A completed job ran all 26, a late or aborted one at most that. Whether a job completes
-// within the run depends on the CPU time the MPC thread gets (under ThreadSanitizer, on a loaded
-// machine, none may): then there is nothing to count and the test is skipped, not failed.
-TEST(LinuxRealtimeExecutive, CountsTheMpcWorkUnitsItRan)
+// An MPC task whose every job takes kUnitsPerJob work units, whatever the slices: it counts the
+// units it ran, so the report can be checked against it exactly, independent of timing.
+class FixedWorkMpc {
+public:
+  static constexpr int kUnitsPerJob = 26;
+
+  MpcRelease release(std::int64_t)
+  {
+    const bool aborted = left_ > 0;
+    left_ = kUnitsPerJob;
+    return aborted ? MpcRelease::aborted_and_started : MpcRelease::started;
+  }
+
+  template <typename Clock>
+  int step(int units, Clock)
+  {
+    const int used = units < left_ ? units : left_;
+    left_ -= used;
+    ran_ += static_cast<std::uint64_t>(used);
+    return used;
+  }
+
+  [[nodiscard]] bool snapshot_ready(std::int64_t) const { return true; }
+  [[nodiscard]] bool busy() const { return left_ > 0; }
+  [[nodiscard]] std::int64_t period_ns() const { return 100'000'000; }
+  [[nodiscard]] std::int64_t servo_period_ns() const { return 1'000'000; }
+  [[nodiscard]] std::uint64_t units_ran() const { return ran_; }
+
+private:
+  int left_ = 0;
+  std::uint64_t ran_ = 0;
+};
+
+// The report's MPC work units are the units the slices used, not the units they were offered: with
+// 3 per slice the last slice of each 26-unit job uses 2.
+TEST(LinuxRealtimeExecutive, CountsTheMpcWorkUnitsTheSlicesUsed)
+{
+  auto rig = std::make_unique<test::PandaRig<>>();
+  ASSERT_TRUE(rig->started);
+  FixedWorkMpc mpc;
+  linux_rt::RealtimeSettings settings;
+  settings.mpc_units_per_slice = 3;
+  linux_rt::LinuxRealtimeExecutive<panda::Servo, FixedWorkMpc> exec(default_schedule(), rig->servo, &mpc, settings, 0);
+  const linux_rt::RealtimeRunReport report = exec.run_frames(300);
+  ASSERT_NE(report.mpc_thread.status, linux_rt::ThreadStart::failed);
+  EXPECT_EQ(report.stats.mpc_work_units, mpc.units_ran());
+}
+
+// With the real tasks, each completed ASC-planner job ran one unit per node (16) and at least one
+// prediction unit (10 Euler steps each). How many prediction units depends on the snapshot's age,
+// and so on the CPU time the threads got: under ThreadSanitizer the MPC may wake late to a newer
+// snapshot, or get no time at all (then there is nothing to count and the test is skipped).
+TEST(LinuxRealtimeExecutive, CountsAtLeastTheUnitsOfTheJobsThatPublishedAPlan)
 {
   auto rig = std::make_unique<test::PandaRig<>>();
   ASSERT_TRUE(rig->started);
@@ -58,9 +105,8 @@ TEST(LinuxRealtimeExecutive, CountsTheMpcWorkUnitsItRan)
   if (rig->mpc.plans_published() == 0) {
     GTEST_SKIP() << "no MPC job completed in the run";
   }
-  constexpr std::uint64_t kUnitsPerJob = 10 + 16;
-  EXPECT_GE(report.stats.mpc_work_units, kUnitsPerJob * rig->mpc.plans_published());
-  EXPECT_LE(report.stats.mpc_work_units, kUnitsPerJob * rig->mpc.cycles());
+  constexpr std::uint64_t kMinUnitsPerJob = 1 + 16;
+  EXPECT_GE(report.stats.mpc_work_units, kMinUnitsPerJob * rig->mpc.plans_published());
 }
 
 TEST(LinuxRealtimeExecutive, RunsNothingWhenTheMpcTaskIsConfiguredForAnotherPeriod)
