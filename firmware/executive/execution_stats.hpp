@@ -2,7 +2,9 @@
 // Execution-time statistics of one task in fixed storage: count, min, max, sum and a log-linear
 // histogram (16 sub-buckets per power of two of nanoseconds, as HdrHistogram does with 4 bits of
 // precision), so median and p99 are known to within 1/16 = 6.25 % of the value without keeping
-// samples.
+// samples. Durations from 2^40 ns (18 minutes) on share the top bucket: no task of the schedule
+// comes near it, and the counters are 64-bit, so a bucket that counts every tick of a 1 kHz
+// servo does not wrap (32-bit ones did after 49.7 days).
 
 #include <array>
 #include <bit>
@@ -13,8 +15,10 @@ namespace pkc::firmware {
 
 class ExecutionStats {
 public:
+  using Counter = std::uint64_t;
   static constexpr int kSubBuckets = 16;
-  static constexpr int kBuckets = 61 * kSubBuckets;  // covers every uint64 duration
+  static constexpr int kMaxExponent = 40;  // the top bucket holds [2^40 - 2^35, max]
+  static constexpr int kBuckets = (kMaxExponent - 3) * kSubBuckets;
 
   void record(std::int64_t duration_ns)
   {
@@ -57,13 +61,16 @@ public:
     return max_ns();
   }
 
-  [[nodiscard]] const std::array<std::uint32_t, kBuckets>& histogram() const { return histogram_; }
+  [[nodiscard]] const std::array<Counter, kBuckets>& histogram() const { return histogram_; }
 
   // Bucket b holds durations in [lower_edge(b), upper_edge(b)].
   static constexpr int bucket_of(std::uint64_t d)
   {
     if (d < kSubBuckets) {
       return static_cast<int>(d);
+    }
+    if (std::bit_width(d) > kMaxExponent) {
+      return kBuckets - 1;
     }
     const int exponent = std::bit_width(d) - 5;  // d >> exponent has 5 bits: 16..31
     return (exponent + 1) * kSubBuckets + static_cast<int>((d >> exponent) - kSubBuckets);
@@ -86,7 +93,7 @@ private:
   std::uint64_t sum_ns_ = 0;
   std::uint64_t min_ns_ = std::numeric_limits<std::uint64_t>::max();
   std::uint64_t max_ns_ = 0;
-  std::array<std::uint32_t, kBuckets> histogram_{};
+  std::array<Counter, kBuckets> histogram_{};
 };
 
 }  // namespace pkc::firmware

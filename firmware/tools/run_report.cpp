@@ -70,7 +70,8 @@ std::string machine_name()
 
 std::vector<HistogramBin> octave_histogram(const firmware::ExecutionStats& stats)
 {
-  // Octave i holds [2^(i-1), 2^i - 1] ns (octave 0: exactly 0 ns); 64 octaves cover uint64.
+  // Octave i holds [2^(i-1), 2^i - 1] ns (octave 0: exactly 0 ns); the top bucket counts in the
+  // octave of its lower edge.
   std::array<std::uint64_t, 65> octaves{};
   const auto& h = stats.histogram();
   for (int b = 0; b < firmware::ExecutionStats::kBuckets; ++b) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <type_traits>
 #include <vector>
 
 namespace pkc::firmware {
@@ -43,17 +44,38 @@ TEST(Schedule, RejectsATaskTableOutOfOrderAndAnMpcWithoutWorkUnits)
   EXPECT_EQ(idle.validate(), ScheduleStatus::mpc_without_work_budget);
 }
 
-TEST(ExecutionStats, BucketsTileEveryDurationWithRelativeWidthAtMostOneSixteenth)
+TEST(ExecutionStats, BucketsTileEveryDurationWithRelativeWidthAtMostOneSixteenthUpTo2To40Ns)
 {
-  for (std::uint64_t d : {0ULL, 1ULL, 15ULL, 16ULL, 17ULL, 31ULL, 32ULL, 1000ULL, 123'456'789ULL, ~0ULL}) {
+  const unsigned long long top = (1ULL << ExecutionStats::kMaxExponent) - 1;
+  for (std::uint64_t d : {0ULL, 1ULL, 15ULL, 16ULL, 17ULL, 31ULL, 32ULL, 1000ULL, 123'456'789ULL, top}) {
     const int b = ExecutionStats::bucket_of(d);
     ASSERT_LT(b, ExecutionStats::kBuckets);
     EXPECT_LE(ExecutionStats::lower_edge(b), d);
     EXPECT_GE(ExecutionStats::upper_edge(b), d);
-    const double width = static_cast<double>(ExecutionStats::upper_edge(b) - ExecutionStats::lower_edge(b));
-    EXPECT_LE(width, static_cast<double>(ExecutionStats::lower_edge(b)) / 16.0 + 1e-9) << d;
+    if (b + 1 < ExecutionStats::kBuckets) {
+      EXPECT_EQ(ExecutionStats::lower_edge(b + 1), ExecutionStats::upper_edge(b) + 1) << d;
+      const double width = static_cast<double>(ExecutionStats::upper_edge(b) - ExecutionStats::lower_edge(b));
+      EXPECT_LE(width, static_cast<double>(ExecutionStats::lower_edge(b)) / 16.0 + 1e-9) << d;
+    }
   }
+  EXPECT_EQ(ExecutionStats::bucket_of(top), ExecutionStats::kBuckets - 1);
+  EXPECT_EQ(ExecutionStats::bucket_of(top + 1), ExecutionStats::kBuckets - 1);
+  EXPECT_EQ(ExecutionStats::bucket_of(~0ULL), ExecutionStats::kBuckets - 1);
+  EXPECT_EQ(ExecutionStats::upper_edge(ExecutionStats::kBuckets - 1), ~0ULL);
 }
+
+// A duration beyond the buckets' range still reports itself: percentiles are clamped to [min, max].
+TEST(ExecutionStats, ADurationBeyondTheTopBucketReportsItselfExactly)
+{
+  ExecutionStats stats;
+  stats.record(std::int64_t{1} << 50);
+  EXPECT_EQ(stats.median_ns(), std::int64_t{1} << 50);
+  EXPECT_EQ(stats.max_ns(), std::int64_t{1} << 50);
+}
+
+// The counters are 64-bit: a 1 kHz servo's ticks, all in one bucket, would wrap 32-bit ones after
+// 49.7 days (too many samples to record in a test).
+static_assert(std::is_same_v<ExecutionStats::Counter, std::uint64_t>);
 
 TEST(ExecutionStats, MedianAndP99AreWithinOneSixteenthOfTheExactOrderStatistics)
 {

@@ -1,4 +1,5 @@
-// Release times on the virtual clock: exact counts and spacings, and when a plan becomes active.
+// Release times on the virtual clock: exact counts and spacings, and when a plan becomes active;
+// and what the executive measures with a scripted stopwatch: execution times and servo overruns.
 
 #include "firmware/executive/deterministic_executive.hpp"
 #include "tests/firmware/panda_rig.hpp"
@@ -61,6 +62,69 @@ TEST(DeterministicExecutive, RunsTheServoTenThousandTimesAndTheMpcOneHundredTime
   }
   EXPECT_EQ(exec.stats().mpc_cycle.count(), 100U);
   EXPECT_EQ(exec.stats().mpc_work_units, 300U);
+}
+
+// A stopwatch the tasks below advance by the execution time the test scripts for them.
+struct ScriptedStopwatch {
+  std::int64_t* clock_ns;
+  [[nodiscard]] std::int64_t now_ns() const { return *clock_ns; }
+};
+
+struct TimedServo : RecordingServo {
+  std::int64_t* clock_ns = nullptr;
+  std::vector<std::int64_t> tick_ns;  // execution time of tick k
+  void tick(std::int64_t t)
+  {
+    *clock_ns += tick_ns[ticks.size()];
+    RecordingServo::tick(t);
+  }
+};
+
+struct TimedMpc : RecordingMpc {
+  std::int64_t* clock_ns = nullptr;
+  static constexpr std::int64_t kUnitNs = 10'000;
+  int step(int units, std::int64_t slice_end_ns)
+  {
+    const int used = RecordingMpc::step(units, slice_end_ns);
+    *clock_ns += used * kUnitNs;
+    return used;
+  }
+};
+
+// The servo's budget is 500 us: a tick of 650 us overruns by 150 us, one of 501 us by 1 us, one of
+// exactly 500 us not at all; the servo is never delayed for it, and the MPC's slices are timed apart.
+TEST(DeterministicExecutive, RecordsEachServoTickAboveItsBudgetWithItsFrameAndExcess)
+{
+  std::int64_t clock_ns = 0;
+  TimedServo servo;
+  servo.clock_ns = &clock_ns;
+  servo.tick_ns.assign(10, 300'000);
+  servo.tick_ns[3] = 650'000;
+  servo.tick_ns[7] = 501'000;
+  servo.tick_ns[8] = 500'000;
+  TimedMpc mpc;
+  mpc.clock_ns = &clock_ns;
+  const ScriptedStopwatch watch{&clock_ns};
+  DeterministicExecutive<TimedServo, TimedMpc, ScriptedStopwatch> exec(default_schedule(), servo, &mpc, watch, 0);
+  ASSERT_EQ(exec.run_frames(10), ScheduleStatus::ok);
+
+  const ExecutiveStats& stats = exec.stats();
+  ASSERT_EQ(stats.servo_overruns.total(), 2U);
+  EXPECT_EQ(stats.servo_overruns[0].task, TaskId::servo);
+  EXPECT_EQ(stats.servo_overruns[0].frame, 3);
+  EXPECT_EQ(stats.servo_overruns[0].by_ns, 150'000);
+  EXPECT_FALSE(stats.servo_overruns[0].aborted);
+  EXPECT_EQ(stats.servo_overruns[1].frame, 7);
+  EXPECT_EQ(stats.servo_overruns[1].by_ns, 1'000);
+  for (std::size_t k = 0; k < servo.ticks.size(); ++k) {
+    EXPECT_EQ(servo.ticks[k], static_cast<std::int64_t>(k) * 1'000'000) << "tick " << k;
+  }
+  EXPECT_EQ(stats.servo.count(), 10U);
+  EXPECT_EQ(stats.servo.min_ns(), 300'000);
+  EXPECT_EQ(stats.servo.max_ns(), 650'000);
+  EXPECT_EQ(stats.mpc_slice.count(), 1U);  // the job of 3 units fits the first frame's budget of 4
+  EXPECT_EQ(stats.mpc_slice.max_ns(), 3 * TimedMpc::kUnitNs);
+  EXPECT_EQ(stats.mpc_cycle.max_ns(), 3 * TimedMpc::kUnitNs);
 }
 
 TEST(DeterministicExecutive, RunsNothingOnAScheduleThatFailsValidation)
