@@ -4,7 +4,6 @@
 #include "firmware/tools/bench/nlopt_slsqp.hpp"
 #include "optim/sqp_solver.hpp"
 
-#include <chrono>
 #include <memory>
 
 namespace pkc::bench {
@@ -46,7 +45,7 @@ B1Solution solve_shooting(ShootingSolve& objects, const B1Trajectory& tr, Object
   Shooting& p = *objects.problem;
   set_up_global_horizon(p.horizon(), tr);
   p.set_objective_gradient(gradient);
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = BenchClock::now();
   const Shooting::X x0 = stacked_controls<Shooting::X>(b1_asc_guess(tr));
   const optim::SolveStatus status = objects.solver->solve(p, x0);
   B1Solution s;
@@ -61,7 +60,7 @@ B1Solution solve_shooting_slsqp(Shooting& p, const B1Trajectory& tr)
 {
   set_up_global_horizon(p.horizon(), tr);
   p.set_objective_gradient(ObjectiveGradient::adjoint);
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = BenchClock::now();
   Shooting::X x = stacked_controls<Shooting::X>(b1_asc_guess(tr));
   NloptSlsqp<Shooting> slsqp;
   const SlsqpResult r = slsqp.solve(p, x, 1e-10, 1e-8, 5000);

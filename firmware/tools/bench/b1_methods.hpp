@@ -5,10 +5,10 @@
 #include "control/pkc/weighted_objective.hpp"
 #include "control/trajectory/straight_line.hpp"
 #include "firmware/tools/bench/benchmarks.hpp"
+#include "firmware/tools/bench/elapsed.hpp"
 
 #include <Eigen/Core>
 
-#include <chrono>
 #include <functional>
 #include <string>
 #include <vector>
@@ -49,11 +49,6 @@ std::vector<B1Method> b1_methods(const BenchOptions& options);
 
 // ASC initial guess of the seed: rollout with u_k = -k grad_q l(q_k), k = 1.
 std::vector<Eigen::Vector4d> b1_asc_guess(const B1Trajectory& tr);
-
-inline double seconds_since(std::chrono::steady_clock::time_point t0)
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // One horizon spanning the whole trajectory (global mode), nodes h_PKC = 0.1 s apart.
 template <typename Horizon>

@@ -7,7 +7,6 @@
 #include "firmware/tools/bench/b1_methods.hpp"
 #include "optim/sqp_solver.hpp"
 
-#include <chrono>
 #include <memory>
 
 namespace pkc::bench {
@@ -51,7 +50,7 @@ B1Solution solve_collocation(CollocationSolve& objects, const B1Trajectory& tr, 
 {
   Collocation& p = *objects.problem;
   set_up_global_horizon(p.horizon(), tr);
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = BenchClock::now();
   const bool guessed = p.initial_guess_from(stacked_controls<Collocation::Controls>(b1_asc_guess(tr)), *objects.x0);
   p.set_defect_theta(defect_theta);
   const optim::SolveStatus status = guessed ? objects.solver->solve(p, *objects.x0) : optim::SolveStatus::non_finite;
@@ -68,7 +67,7 @@ B1Solution solve_collocation(CollocationSolve& objects, const B1Trajectory& tr, 
 B1Solution solve_indirect(Indirect& method, const B1Trajectory& tr)
 {
   set_up_global_horizon(method.horizon(), tr);
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = BenchClock::now();
   const optim::SolveStatus status = method.solve(stacked_controls<Indirect::U>(b1_asc_guess(tr)));
   B1Solution sol;
   sol.seconds = seconds_since(t0);

@@ -6,6 +6,7 @@
 #include "control/pkc/executed_motion.hpp"
 #include "control/pkc/shooting_problem.hpp"
 #include "firmware/tools/bench/benchmarks.hpp"
+#include "firmware/tools/bench/elapsed.hpp"
 #include "firmware/tools/bench/obstacle_scenario.hpp"
 #include "firmware/tools/bench/report.hpp"
 #include "firmware/tools/bench/statistics.hpp"
@@ -13,7 +14,6 @@
 #include "optim/sqp_solver.hpp"
 
 #include <array>
-#include <chrono>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -118,9 +118,9 @@ private:
   template <typename Work>
   bool timed(const Work& work)
   {
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = BenchClock::now();
     const bool ok = work();
-    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    seconds_ += seconds_since(t0);
     return ok;
   }
 
@@ -144,9 +144,9 @@ Outcome solve(Problem& problem, Wrapped& solved_problem, const typename Problem:
   solver->solve(warm_up, x0);
   for (int r = 0; r < repeat; ++r) {
     TimedEvaluations<Wrapped> timed(solved_problem);
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = BenchClock::now();
     solver->solve(timed, x0);
-    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    seconds.push_back(seconds_since(t0));
     evaluation_seconds.push_back(timed.seconds());
     o.objective = solver->objective();
     o.iterations = solver->report().iterations;
@@ -214,9 +214,9 @@ DerivativeCost gradient_evaluation_us(const ObstacleScenario& sc, const typename
   std::vector<double> write;
   const auto time_us = [](std::vector<double>& samples, int repetitions, const auto& work) {
     for (int r = 0; r < repetitions; ++r) {
-      const auto t0 = std::chrono::steady_clock::now();
+      const auto t0 = BenchClock::now();
       work();
-      samples.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      samples.push_back(us_since(t0));
     }
   };
   const auto derivatives = [&](auto& p) {

@@ -7,12 +7,12 @@
 #include "control/pkc/receding_horizon.hpp"
 #include "control/scenarios/panda_manipulability.hpp"
 #include "firmware/tools/bench/benchmarks.hpp"
+#include "firmware/tools/bench/elapsed.hpp"
 #include "firmware/tools/bench/nlopt_slsqp.hpp"
 #include "firmware/tools/bench/report.hpp"
 #include "firmware/tools/bench/statistics.hpp"
 
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -32,11 +32,6 @@ const Objective kCost = b3::objective();
 constexpr double kDuration = b3::duration;
 constexpr double kMpcPeriod = 0.1;
 constexpr double kAscGain = b3::asc_gain;
-
-double ms_since(std::chrono::steady_clock::time_point t0)
-{
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 struct Trace {
   std::vector<double> t;
@@ -97,7 +92,7 @@ PkcRun run_pkc(const StraightLineTrajectory<6>& line, InitialGuess guess, bool w
   PkcRun run;
   auto solve_hook = [&](int cycle, auto&& solve) {
     progress("B3 " + name + ": cycle " + std::to_string(cycle) + "/60");
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = BenchClock::now();
     const PlannerStatus status = solve();
     run.solve_ms.push_back(ms_since(t0));
     run.iterations.push_back(controller->report().iterations);
@@ -108,7 +103,7 @@ PkcRun run_pkc(const StraightLineTrajectory<6>& line, InitialGuess guess, bool w
       auto problem = std::make_unique<typename PkcController::Problem>(controller->problem());
       typename PkcController::X x = controller->initial_guess();
       NloptSlsqp<typename PkcController::Problem> slsqp;
-      const auto t1 = std::chrono::steady_clock::now();
+      const auto t1 = BenchClock::now();
       const SlsqpResult r = slsqp.solve(*problem, x, 1e-9, 1e-9, 1000);
       run.slsqp_ms.push_back(ms_since(t1));
       run.slsqp_evaluations.push_back(r.evaluations);

@@ -2,6 +2,7 @@
 // definitions of shared/spec/benchmarks.md, printing markdown tables and writing CSV and SVG files.
 
 #include "firmware/tools/bench/benchmarks.hpp"
+#include "firmware/tools/bench/elapsed.hpp"
 #include "firmware/tools/bench/machine.hpp"
 #include "firmware/tools/bench/report.hpp"
 
@@ -9,7 +10,6 @@
 
 #include <algorithm>
 #include <charconv>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -227,9 +227,9 @@ int main(int argc, char** argv)
   for (const auto& name : benches) {
     for (const auto& [id, run] : all) {
       if (id == name) {
-        const auto t0 = std::chrono::steady_clock::now();
+        const auto t0 = pkc::bench::BenchClock::now();
         summary << run(options, files);
-        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double s = pkc::bench::seconds_since(t0);
         std::cerr << name << " took " << s << " s\n";
       }
     }
