@@ -92,14 +92,18 @@ TEST(LinuxRealtimeExecutive, CountsTheMpcWorkUnitsTheSlicesUsed)
 
 // With the real tasks, each completed ASC-planner job ran one unit per node (16) and at least one
 // prediction unit (10 Euler steps each). How many prediction units depends on the snapshot's age,
-// and so on the CPU time the threads got: under ThreadSanitizer the MPC may wake late to a newer
-// snapshot, or get no time at all (then there is nothing to count and the test is skipped).
+// and so on the CPU time the threads got: the MPC may wake late to a newer snapshot. On a loaded
+// machine without SCHED_FIFO the servo wakes up to 20 ms late, which would stop the arm
+// (StopReason::overrun, tested apart) before any job; here it may not. A run in which still no
+// job completed has nothing to count and is skipped.
 TEST(LinuxRealtimeExecutive, CountsAtLeastTheUnitsOfTheJobsThatPublishedAPlan)
 {
   auto rig = std::make_unique<test::PandaRig<>>();
   ASSERT_TRUE(rig->started);
+  linux_rt::RealtimeSettings settings;
+  settings.servo_max_lateness_ns = 10'000'000'000;
   linux_rt::LinuxRealtimeExecutive<panda::Servo, test::PandaRig<>::Mpc> exec(default_schedule(), rig->servo, &rig->mpc,
-                                                                            linux_rt::RealtimeSettings{}, 0);
+                                                                            settings, 0);
   const linux_rt::RealtimeRunReport report = exec.run_frames(300);
   ASSERT_NE(report.mpc_thread.status, linux_rt::ThreadStart::failed);
   if (rig->mpc.plans_published() == 0) {
