@@ -17,6 +17,12 @@ bool is_setup_fault(JointFault fault)
          fault == JointFault::configuration_mismatch;
 }
 
+// What the master asks for next in a step: a download_if_different step reads first.
+bool requests_upload(const SdoStep& step, bool download_due)
+{
+  return step.kind == SdoStepKind::upload_expect || (step.kind == SdoStepKind::download_if_different && !download_due);
+}
+
 }  // namespace
 
 Cia402Master::Cia402Master(std::span<const BusConfig> buses, std::span<CanPort* const> ports,
@@ -134,6 +140,7 @@ void Cia402Master::on_heartbeat(DriveChannel& drive, NmtState state, std::int64_
     drive.phase = DrivePhase::configuring;
     drive.phase_since_ns = stamp_ns;
     drive.setup_step = 0;
+    drive.setup_download_due = false;
     drive.sdo_requests = 0;
     drive.sdo_pending = false;
     drive.reset_requested = false;
@@ -193,6 +200,10 @@ void Cia402Master::on_sdo(DriveChannel& drive, const CanFrame& frame, std::int64
   if (response.index != step.index || response.subindex != step.subindex) {
     return;  // a stale answer to an earlier request
   }
+  if (drive.setup_download_due && response.kind == SdoKind::upload) {
+    return;  // a late answer to this step's repeated upload, before the answer to its download
+  }
+  const bool upload_requested = requests_upload(step, drive.setup_download_due);
   drive.sdo_pending = false;
   drive.sdo_requests = 0;
   if (response.kind == SdoKind::abort) {
@@ -200,15 +211,19 @@ void Cia402Master::on_sdo(DriveChannel& drive, const CanFrame& frame, std::int64
     fail(drive, JointFault::sdo_abort, now_ns);
     return;
   }
-  if (step.upload) {
-    if (response.kind != SdoKind::upload || response.value != step.value) {
-      fail(drive, JointFault::configuration_mismatch, now_ns);
-      return;
-    }
-  } else if (response.kind != SdoKind::download) {
+  if (response.kind != (upload_requested ? SdoKind::upload : SdoKind::download)) {
     fail(drive, JointFault::configuration_mismatch, now_ns);
     return;
   }
+  if (upload_requested && response.value != step.value) {
+    if (step.kind == SdoStepKind::upload_expect) {
+      fail(drive, JointFault::configuration_mismatch, now_ns);
+      return;
+    }
+    drive.setup_download_due = true;  // download_if_different found another value: write it
+    return;
+  }
+  drive.setup_download_due = false;
   ++drive.setup_step;
 }
 
@@ -291,8 +306,8 @@ void Cia402Master::transmit_setup(DriveChannel& drive, std::int64_t now_ns)
       fail(drive, JointFault::sdo_timeout, now_ns);
       return;
     }
-    // The request or its answer was lost: ask again. A step writes or reads one fixed value, so
-    // a drive that did take the first request takes the repeat the same way.
+    // The request or its answer was lost: ask again. A request writes or reads one fixed value,
+    // so a drive that did take the first request takes the repeat the same way.
     drive.sdo_pending = false;
   }
   if (drive.setup_step >= count) {
@@ -305,7 +320,7 @@ void Cia402Master::transmit_setup(DriveChannel& drive, std::int64_t now_ns)
     return;
   }
   const SdoStep& step = steps[drive.setup_step];
-  const CanFrame frame = step.upload
+  const CanFrame frame = requests_upload(step, drive.setup_download_due)
                              ? encode_sdo_upload_request(drive.config.node_id, step.index, step.subindex)
                              : encode_sdo_download(drive.config.node_id, step.index, step.subindex, step.value,
                                                    step.size);

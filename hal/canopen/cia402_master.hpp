@@ -33,7 +33,9 @@ struct DriveChannel {
   bool reset_requested = false;  // NMT reset communication sent for a drive that was already up
 
   std::size_t setup_step = 0;
-  std::uint8_t sdo_requests = 0;  // sent for this setup step (CycleTiming::sdo_attempts at most)
+  // A download_if_different step read another value: its download is the next request.
+  bool setup_download_due = false;
+  std::uint8_t sdo_requests = 0;  // sent for this setup request (CycleTiming::sdo_attempts at most)
   bool sdo_pending = false;
   std::int64_t sdo_sent_ns = 0;
 

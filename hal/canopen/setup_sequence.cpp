@@ -29,14 +29,15 @@ std::size_t build_setup_sequence(PdoLayout layout, std::uint8_t node, const Cycl
   }
   std::size_t count = 0;
   auto write = [&](std::uint16_t index, std::uint8_t subindex, std::uint8_t size, std::uint32_t value) {
-    steps[count++] = SdoStep{false, index, subindex, size, value};
+    steps[count++] = SdoStep{SdoStepKind::download, index, subindex, size, value};
   };
   write(od::kProducerHeartbeatTime, 0, 2, timing.heartbeat_period_ms);
   write(od::kModesOfOperation, 0, 1, static_cast<std::uint8_t>(od::kModeCyclicSynchronousPosition));
-  steps[count++] = SdoStep{true, od::kModesOfOperationDisplay, 0, 1,
+  steps[count++] = SdoStep{SdoStepKind::upload_expect, od::kModesOfOperationDisplay, 0, 1,
                            static_cast<std::uint8_t>(od::kModeCyclicSynchronousPosition)};
   write(od::kInterpolationTimePeriod, 1, 1, period_value);
-  write(od::kInterpolationTimePeriod, 2, 1, static_cast<std::uint8_t>(period_exponent));
+  steps[count++] = SdoStep{SdoStepKind::download_if_different, od::kInterpolationTimePeriod, 2, 1,
+                           static_cast<std::uint8_t>(period_exponent)};
   for (const PdoConfiguration& pdo : pdo_configurations(layout, node)) {
     write(pdo.communication_index, 1, 4, pdo.cob_id | kPdoInvalidBit);
     if ((pdo.cob_id & kPdoInvalidBit) != 0) {

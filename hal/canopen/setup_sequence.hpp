@@ -3,7 +3,9 @@
 // order CiA 301 §7.5.2.35/36 requires for PDO mapping: switch the PDO off (COB-ID bit 31),
 // set the transmission type, clear the mapping count, write the entries, set the count, switch
 // the PDO on. Before that: heartbeat producer time (0x1017), mode CSP (0x6060 = 8, read back
-// from 0x6061) and the interpolation time period (0x60C2 = cycle).
+// from 0x6061) and the interpolation time period (0x60C2 = cycle; its exponent, sub 2, is
+// written only if the drive holds another: some drives fix it, e.g. Elmo Gold at -3, and abort
+// a write of it with 0x06010002 even when the value is the one they hold).
 
 #include "hal/canopen/network_config.hpp"
 
@@ -13,8 +15,14 @@
 
 namespace pkc::hal::canopen {
 
+enum class SdoStepKind : std::uint8_t {
+  download,               // write `value`
+  upload_expect,          // read; the drive must hold `value`
+  download_if_different,  // read; write `value` only if the drive holds another
+};
+
 struct SdoStep {
-  bool upload = false;       // false: download `value`; true: upload and expect `value`
+  SdoStepKind kind = SdoStepKind::download;
   std::uint16_t index = 0;
   std::uint8_t subindex = 0;
   std::uint8_t size = 0;     // bytes: 1, 2 or 4

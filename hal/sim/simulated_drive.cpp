@@ -77,7 +77,8 @@ SimulatedDrive::SimulatedDrive(const SimulatedDriveConfig& config, CanPort& port
     const std::uint32_t value = config.interpolation_period_value;
     const auto exponent = static_cast<std::uint8_t>(config.interpolation_period_exponent);
     dictionary_.push_back({od::kInterpolationTimePeriod, 1, 1, true, false, value, value});
-    dictionary_.push_back({od::kInterpolationTimePeriod, 2, 1, true, false, exponent, exponent});
+    dictionary_.push_back({od::kInterpolationTimePeriod, 2, 1, !config.interpolation_exponent_read_only, false,
+                           exponent, exponent});
   }
   segment_from_ = segment_to_ = q_;
 }

@@ -86,10 +86,12 @@ void BM_MasterTickSevenDrives(benchmark::State& state)
       if (channel.phase == DrivePhase::configuring) {
         SetupSequence steps;
         build_setup_sequence(PdoLayout::fd, channel.config.node_id, kPandaTiming, steps);
+        // Every read finds the value the master wants, so no download_if_different step writes.
         const SdoStep& step = steps[channel.setup_step];
         ports[channel.config.bus].frames_.push_back(
-            step.upload ? encode_sdo_upload_response(channel.config.node_id, step.index, step.subindex, step.value, 1)
-                        : encode_sdo_download_response(channel.config.node_id, step.index, step.subindex));
+            step.kind != SdoStepKind::download
+                ? encode_sdo_upload_response(channel.config.node_id, step.index, step.subindex, step.value, 1)
+                : encode_sdo_download_response(channel.config.node_id, step.index, step.subindex));
       }
     }
     joints.write(t, targets);

@@ -215,7 +215,7 @@ TEST(ErrorFrames, AreNeverDecodedAsCanopenMessages)
 // Every step of a setup sequence, written from CiA 301 and CiA 402 rather than from od::, so that
 // a wrong object index shows here even though the simulated drive shares the constants.
 struct ExpectedStep {
-  bool upload;
+  SdoStepKind kind;
   std::uint16_t index;
   std::uint8_t subindex;
   std::uint8_t size;
@@ -227,7 +227,7 @@ void expect_sequence(const SetupSequence& steps, std::size_t count, std::initial
   ASSERT_EQ(count, expected.size());
   std::size_t i = 0;
   for (const ExpectedStep& e : expected) {
-    EXPECT_EQ(steps[i].upload, e.upload) << "step " << i;
+    EXPECT_EQ(steps[i].kind, e.kind) << "step " << i;
     EXPECT_EQ(steps[i].index, e.index) << "step " << i;
     EXPECT_EQ(steps[i].subindex, e.subindex) << "step " << i;
     EXPECT_EQ(steps[i].size, e.size) << "step " << i;
@@ -242,31 +242,32 @@ TEST(SetupSequence, MapsPdosInTheCia301OrderOnCanFd)
   CycleTiming timing;
   timing.heartbeat_period_ms = 10;
   const std::size_t count = build_setup_sequence(PdoLayout::fd, 3, timing, steps);
+  using enum SdoStepKind;
   expect_sequence(steps, count,
                   {
-                      {false, 0x1017, 0, 2, 10},          // producer heartbeat time [ms]
-                      {false, 0x6060, 0, 1, 8},           // modes of operation: cyclic sync. position
-                      {true, 0x6061, 0, 1, 8},            // its display confirms it
-                      {false, 0x60C2, 1, 1, 1},           // interpolation time period: 1
-                      {false, 0x60C2, 2, 1, 0xFD},        // x 10^-3 s
-                      {false, 0x1400, 1, 4, 0x80000203},  // RPDO1 off (bit 31) while it is mapped
-                      {false, 0x1400, 2, 1, 1},           // synchronous, every SYNC
-                      {false, 0x1600, 0, 1, 0},           // mapping count 0 before the entries
-                      {false, 0x1600, 1, 4, 0x60400010},  // controlword, 16 bit
-                      {false, 0x1600, 2, 4, 0x607A0020},  // target position, 32 bit
-                      {false, 0x1600, 3, 4, 0x60B10020},  // velocity offset, 32 bit
-                      {false, 0x1600, 0, 1, 3},
-                      {false, 0x1400, 1, 4, 0x203},       // RPDO1 on at 0x200 + node
-                      {false, 0x1401, 1, 4, 0x80000303},  // RPDO2 off
-                      {false, 0x1800, 1, 4, 0x80000183},  // TPDO1 off while it is mapped
-                      {false, 0x1800, 2, 1, 1},
-                      {false, 0x1A00, 0, 1, 0},
-                      {false, 0x1A00, 1, 4, 0x60410010},  // statusword, 16 bit
-                      {false, 0x1A00, 2, 4, 0x60640020},  // position actual value, 32 bit
-                      {false, 0x1A00, 3, 4, 0x606C0020},  // velocity actual value, 32 bit
-                      {false, 0x1A00, 0, 1, 3},
-                      {false, 0x1800, 1, 4, 0x183},       // TPDO1 on at 0x180 + node
-                      {false, 0x1801, 1, 4, 0x80000283},  // TPDO2 off
+                      {download, 0x1017, 0, 2, 10},                 // producer heartbeat time [ms]
+                      {download, 0x6060, 0, 1, 8},                  // modes of operation: cyclic sync. position
+                      {upload_expect, 0x6061, 0, 1, 8},             // its display confirms it
+                      {download, 0x60C2, 1, 1, 1},                  // interpolation time period: 1
+                      {download_if_different, 0x60C2, 2, 1, 0xFD},  // x 10^-3 s, unless the drive holds it
+                      {download, 0x1400, 1, 4, 0x80000203},         // RPDO1 off (bit 31) while it is mapped
+                      {download, 0x1400, 2, 1, 1},                  // synchronous, every SYNC
+                      {download, 0x1600, 0, 1, 0},                  // mapping count 0 before the entries
+                      {download, 0x1600, 1, 4, 0x60400010},         // controlword, 16 bit
+                      {download, 0x1600, 2, 4, 0x607A0020},         // target position, 32 bit
+                      {download, 0x1600, 3, 4, 0x60B10020},         // velocity offset, 32 bit
+                      {download, 0x1600, 0, 1, 3},
+                      {download, 0x1400, 1, 4, 0x203},              // RPDO1 on at 0x200 + node
+                      {download, 0x1401, 1, 4, 0x80000303},         // RPDO2 off
+                      {download, 0x1800, 1, 4, 0x80000183},         // TPDO1 off while it is mapped
+                      {download, 0x1800, 2, 1, 1},
+                      {download, 0x1A00, 0, 1, 0},
+                      {download, 0x1A00, 1, 4, 0x60410010},         // statusword, 16 bit
+                      {download, 0x1A00, 2, 4, 0x60640020},         // position actual value, 32 bit
+                      {download, 0x1A00, 3, 4, 0x606C0020},         // velocity actual value, 32 bit
+                      {download, 0x1A00, 0, 1, 3},
+                      {download, 0x1800, 1, 4, 0x183},              // TPDO1 on at 0x180 + node
+                      {download, 0x1801, 1, 4, 0x80000283},         // TPDO2 off
                   });
 }
 
@@ -277,34 +278,35 @@ TEST(SetupSequence, MapsVelocityIntoASecondTpdoOnClassicCan)
   timing.cycle_ns = 2'000'000;
   timing.heartbeat_period_ms = 25;
   const std::size_t count = build_setup_sequence(PdoLayout::classic, 1, timing, steps);
+  using enum SdoStepKind;
   expect_sequence(steps, count,
                   {
-                      {false, 0x1017, 0, 2, 25},
-                      {false, 0x6060, 0, 1, 8},
-                      {true, 0x6061, 0, 1, 8},
-                      {false, 0x60C2, 1, 1, 2},
-                      {false, 0x60C2, 2, 1, 0xFD},
-                      {false, 0x1400, 1, 4, 0x80000201},
-                      {false, 0x1400, 2, 1, 1},
-                      {false, 0x1600, 0, 1, 0},
-                      {false, 0x1600, 1, 4, 0x60400010},
-                      {false, 0x1600, 2, 4, 0x607A0020},
-                      {false, 0x1600, 0, 1, 2},
-                      {false, 0x1400, 1, 4, 0x201},
-                      {false, 0x1401, 1, 4, 0x80000301},
-                      {false, 0x1800, 1, 4, 0x80000181},
-                      {false, 0x1800, 2, 1, 1},
-                      {false, 0x1A00, 0, 1, 0},
-                      {false, 0x1A00, 1, 4, 0x60410010},
-                      {false, 0x1A00, 2, 4, 0x60640020},
-                      {false, 0x1A00, 0, 1, 2},
-                      {false, 0x1800, 1, 4, 0x181},
-                      {false, 0x1801, 1, 4, 0x80000281},  // TPDO2 (0x280 + node): velocity actual
-                      {false, 0x1801, 2, 1, 1},
-                      {false, 0x1A01, 0, 1, 0},
-                      {false, 0x1A01, 1, 4, 0x606C0020},
-                      {false, 0x1A01, 0, 1, 1},
-                      {false, 0x1801, 1, 4, 0x281},
+                      {download, 0x1017, 0, 2, 25},
+                      {download, 0x6060, 0, 1, 8},
+                      {upload_expect, 0x6061, 0, 1, 8},
+                      {download, 0x60C2, 1, 1, 2},
+                      {download_if_different, 0x60C2, 2, 1, 0xFD},
+                      {download, 0x1400, 1, 4, 0x80000201},
+                      {download, 0x1400, 2, 1, 1},
+                      {download, 0x1600, 0, 1, 0},
+                      {download, 0x1600, 1, 4, 0x60400010},
+                      {download, 0x1600, 2, 4, 0x607A0020},
+                      {download, 0x1600, 0, 1, 2},
+                      {download, 0x1400, 1, 4, 0x201},
+                      {download, 0x1401, 1, 4, 0x80000301},
+                      {download, 0x1800, 1, 4, 0x80000181},
+                      {download, 0x1800, 2, 1, 1},
+                      {download, 0x1A00, 0, 1, 0},
+                      {download, 0x1A00, 1, 4, 0x60410010},
+                      {download, 0x1A00, 2, 4, 0x60640020},
+                      {download, 0x1A00, 0, 1, 2},
+                      {download, 0x1800, 1, 4, 0x181},
+                      {download, 0x1801, 1, 4, 0x80000281},         // TPDO2 (0x280 + node): velocity actual
+                      {download, 0x1801, 2, 1, 1},
+                      {download, 0x1A01, 0, 1, 0},
+                      {download, 0x1A01, 1, 4, 0x606C0020},
+                      {download, 0x1A01, 0, 1, 1},
+                      {download, 0x1801, 1, 4, 0x281},
                   });
 }
 

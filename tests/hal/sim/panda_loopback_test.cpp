@@ -38,9 +38,9 @@ using Customize = std::function<void(std::size_t, sim::SimulatedDriveConfig&)>;
 
 // Sits between the master and its loopback port: stamps received frames on another clock (as
 // SocketCAN stamps on CLOCK_REALTIME while the executive counts monotonic time), delivers
-// injected frames once the bus's are read (the last word of a cycle, after its TPDOs), reports
-// records skipped as SocketCAN does behind a burst of error frames, and records what the master
-// sends when asked to.
+// injected frames once the bus's are read (the last word of a cycle, after its TPDOs) or, with
+// inject_ahead, before them, reports records skipped as SocketCAN does behind a burst of error
+// frames, and records what the master sends when asked to.
 class MasterSidePort final : public CanPort {
 public:
   MasterSidePort(CanPort& port, std::int64_t clock_offset_ns) : port_(&port), clock_offset_ns_(clock_offset_ns) {}
@@ -57,6 +57,11 @@ public:
       --skips_;
       return CanIoResult::skipped;
     }
+    if (!injected_ahead_.empty()) {
+      frame = injected_ahead_.front();
+      injected_ahead_.erase(injected_ahead_.begin());
+      return CanIoResult::ok;
+    }
     const CanIoResult result = port_->receive(frame);
     if (result == CanIoResult::would_block && !injected_.empty()) {
       frame = injected_.front();
@@ -69,6 +74,7 @@ public:
   [[nodiscard]] CanPortStatus status() const override { return port_->status(); }
   [[nodiscard]] bool supports_fd() const override { return port_->supports_fd(); }
   void inject(const CanFrame& frame) { injected_.push_back(frame); }
+  void inject_ahead(const CanFrame& frame) { injected_ahead_.push_back(frame); }
   void skip_next(int calls) { skips_ = calls; }
 
   bool record_sent = false;
@@ -78,6 +84,7 @@ private:
   CanPort* port_;
   std::int64_t clock_offset_ns_;
   std::vector<CanFrame> injected_;
+  std::vector<CanFrame> injected_ahead_;
   int skips_ = 0;
 };
 
@@ -233,6 +240,89 @@ TEST(PandaLoopbackSetup, SetsTheInterpolationPeriodOfDrivesShippedForAnotherCycl
     EXPECT_EQ(rig.network.drive(i).object(canopen::od::kInterpolationTimePeriod, 1), 1u) << "joint " << i;
     EXPECT_EQ(rig.network.drive(i).object(canopen::od::kInterpolationTimePeriod, 2), 0xFDu) << "joint " << i;
   }
+}
+
+// The SDO requests for 0x60C2:02 (interpolation period exponent) the master sent to `node`.
+struct ExponentRequests {
+  int uploads = 0;
+  int downloads = 0;
+};
+
+ExponentRequests exponent_requests(const PandaRig& rig, std::uint8_t node)
+{
+  ExponentRequests requests;
+  for (const MasterSidePort& port : rig.ports) {
+    for (const CanFrame& frame : port.sent) {
+      canopen::SdoMessage request;
+      if (canopen::decode_sdo_request(frame, node, request) &&
+          request.index == canopen::od::kInterpolationTimePeriod && request.subindex == 2) {
+        requests.uploads += request.kind == canopen::SdoKind::upload ? 1 : 0;
+        requests.downloads += request.kind == canopen::SdoKind::download ? 1 : 0;
+      }
+    }
+  }
+  return requests;
+}
+
+// Drives that fix the exponent (Elmo Gold at -3) abort any write of it with 0x06010002, even of
+// the value they hold: the master reads it first and, holding 10^-3 s already, writes only the 1.
+TEST(PandaLoopbackSetup, ReadsAFixedExponentThatIsAlreadyRightAndDoesNotWriteIt)
+{
+  PandaRig rig([](std::size_t, sim::SimulatedDriveConfig& config) {
+    config.interpolation_period_value = 2;  // shipped for 2 x 10^-3 s
+    config.interpolation_exponent_read_only = true;
+  });
+  for (MasterSidePort& port : rig.ports) {
+    port.record_sent = true;
+  }
+  ASSERT_TRUE(rig.bring_up()) << "joint 1 fault " << static_cast<int>(rig.joints.health(0).fault) << " abort 0x"
+                              << std::hex << rig.joints.health(0).sdo_abort_code;
+  for (std::size_t i = 0; i < kPandaJoints; ++i) {
+    const ExponentRequests requests = exponent_requests(rig, static_cast<std::uint8_t>(i + 1));
+    EXPECT_EQ(requests.uploads, 1) << "joint " << i;
+    EXPECT_EQ(requests.downloads, 0) << "joint " << i;
+    EXPECT_EQ(rig.network.drive(i).object(canopen::od::kInterpolationTimePeriod, 1), 1u) << "joint " << i;
+    EXPECT_EQ(rig.network.drive(i).object(canopen::od::kInterpolationTimePeriod, 2), 0xFDu) << "joint " << i;
+  }
+}
+
+// A fixed exponent other than the master's (10^-4 s here, 1 ms being 1 x 10^-3) is written, the
+// drive refuses it, and setup fails with the drive's read-only abort: that joint only, not run
+// with a period ten times off.
+TEST(PandaLoopbackSetup, AFixedExponentThatDiffersFailsSetupWithTheReadOnlyAbort)
+{
+  PandaRig rig([](std::size_t joint, sim::SimulatedDriveConfig& config) {
+    if (joint == 2) {
+      config.interpolation_period_value = 10;
+      config.interpolation_period_exponent = -4;
+      config.interpolation_exponent_read_only = true;
+    }
+  });
+  ASSERT_EQ(rig.joints.start(0), canopen::BusLoadStatus::ok);
+  rig.joints.request(JointRequest::enable);
+  ASSERT_GE(rig.tick_until([&rig] { return rig.joints.health(2).fault != JointFault::none; }, 200), 0);
+  EXPECT_EQ(rig.joints.health(2).fault, JointFault::sdo_abort);
+  EXPECT_EQ(rig.joints.health(2).sdo_abort_code, canopen::sdo_abort::kReadOnly);
+  EXPECT_EQ(rig.joints.health(2).power, DrivePower::off);
+  EXPECT_EQ(rig.network.drive(2).object(canopen::od::kInterpolationTimePeriod, 2), 0xFCu);  // -4
+  ASSERT_GE(rig.tick_until([&rig] { return rig.joints.health(1).power == DrivePower::enabled; }, 400), 0);
+  EXPECT_EQ(rig.joints.health(1).fault, JointFault::none);
+}
+
+// A drive slow to answer the exponent's read gets it again, and its late answer can still come
+// while the master waits for the answer to the write that followed (same object): it is a stale
+// answer, not a drive that answers a write with a read.
+TEST(PandaLoopbackSetup, ALateAnswerToTheExponentReadDuringItsWriteIsIgnored)
+{
+  PandaRig rig([](std::size_t, sim::SimulatedDriveConfig& config) { config.interpolation_period_exponent = -4; });
+  ASSERT_EQ(rig.joints.start(0), canopen::BusLoadStatus::ok);
+  rig.joints.request(JointRequest::enable);
+  // Node 3 has read 10^-4 from its drive; this tick's write sent the download of 10^-3.
+  ASSERT_GE(rig.tick_until([&rig] { return rig.joints.master().drive(2).setup_download_due; }, 200), 0);
+  rig.ports[0].inject_ahead(canopen::encode_sdo_upload_response(3, canopen::od::kInterpolationTimePeriod, 2, 0xFC, 1));
+  ASSERT_GE(rig.tick_until([&rig] { return rig.joints.ready(); }, 400), 0)
+      << "joint 3 fault " << static_cast<int>(rig.joints.health(2).fault);
+  EXPECT_EQ(rig.network.drive(2).object(canopen::od::kInterpolationTimePeriod, 2), 0xFDu);
 }
 
 // A servo restart (start() again) while the drives stay powered in operation enabled, every joint
