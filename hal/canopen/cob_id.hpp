@@ -12,6 +12,9 @@ inline constexpr std::uint32_t kNmtCobId = 0x000;
 inline constexpr std::uint32_t kSyncCobId = 0x080;
 // PDO communication parameter sub 1: bit 31 set = PDO not valid (CiA 301 §7.5.2.35).
 inline constexpr std::uint32_t kPdoInvalidBit = 0x80000000u;
+// TPDO COB-ID bit 30 set: no RTR allowed on this PDO (reserved in an RPDO's COB-ID).
+// Source: CiA 301 v4.2 object 1800h sub 1, as lely-core src/co/tpdo.c reads it (RTR only if clear).
+inline constexpr std::uint32_t kTpdoNoRtrBit = 0x40000000u;
 
 constexpr std::uint32_t emcy_cob_id(std::uint8_t node) { return 0x080u + node; }
 // pdo = 0..3 selects TPDO1..TPDO4 (0x180, 0x280, 0x380, 0x480).

@@ -105,10 +105,13 @@ std::array<PdoConfiguration, 4> pdo_configurations(PdoLayout layout, std::uint8_
   rpdo2.mapping_index = od::kRpdoMapping + 1;
   rpdo2.cob_id = rpdo_cob_id(1, node) | kPdoInvalidBit;
 
+  // TPDOs without RTR: the master never requests one by remote frame (CiA AN 802 advises against
+  // them), and drives that do not answer remote frames refuse a COB-ID that allows them. RPDOs
+  // keep the reserved bit 30 at 0.
   PdoConfiguration& tpdo1 = pdos[2];
   tpdo1.communication_index = od::kTpdoCommunication;
   tpdo1.mapping_index = od::kTpdoMapping;
-  tpdo1.cob_id = tpdo_cob_id(0, node);
+  tpdo1.cob_id = tpdo_cob_id(0, node) | kTpdoNoRtrBit;
   tpdo1.entries = {mapping_entry(od::kStatusword, 0, 16), mapping_entry(od::kPositionActual, 0, 32),
                    mapping_entry(od::kVelocityActual, 0, 32), 0};
   tpdo1.entry_count = layout == PdoLayout::fd ? 3 : 2;
@@ -117,9 +120,9 @@ std::array<PdoConfiguration, 4> pdo_configurations(PdoLayout layout, std::uint8_
   tpdo2.communication_index = od::kTpdoCommunication + 1;
   tpdo2.mapping_index = od::kTpdoMapping + 1;
   if (layout == PdoLayout::fd) {
-    tpdo2.cob_id = tpdo_cob_id(1, node) | kPdoInvalidBit;
+    tpdo2.cob_id = tpdo_cob_id(1, node) | kTpdoNoRtrBit | kPdoInvalidBit;
   } else {
-    tpdo2.cob_id = tpdo_cob_id(1, node);
+    tpdo2.cob_id = tpdo_cob_id(1, node) | kTpdoNoRtrBit;
     tpdo2.entries = {mapping_entry(od::kVelocityActual, 0, 32), 0, 0, 0};
     tpdo2.entry_count = 1;
   }

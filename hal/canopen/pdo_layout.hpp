@@ -49,7 +49,7 @@ bool decode_tpdo(PdoLayout layout, std::uint8_t node, const CanFrame& frame, Tpd
 struct PdoConfiguration {
   std::uint16_t communication_index = 0;  // 0x1400 + n / 0x1800 + n
   std::uint16_t mapping_index = 0;        // 0x1600 + n / 0x1A00 + n
-  std::uint32_t cob_id = 0;               // kPdoInvalidBit set: the PDO is switched off
+  std::uint32_t cob_id = 0;               // sub 1 as written; kPdoInvalidBit set: switched off
   std::array<std::uint32_t, 4> entries{};
   std::uint8_t entry_count = 0;
 };

@@ -48,12 +48,13 @@ SimulatedDrive::SimulatedDrive(const SimulatedDriveConfig& config, CanPort& port
       {od::kSyncCobId, 0, 4, true, false, kSyncCobId, kSyncCobId},
       {od::kProducerHeartbeatTime, 0, 2, true, false, 0, 0},
   };
-  // Two RPDOs and two TPDOs, all switched off with an empty mapping at power-on.
+  // Two RPDOs and two TPDOs (without RTR), all switched off with an empty mapping at power-on.
   for (std::uint8_t n = 0; n < 2; ++n) {
     for (const bool receive : {true, false}) {
       const std::uint16_t comm = static_cast<std::uint16_t>((receive ? od::kRpdoCommunication : od::kTpdoCommunication) + n);
       const std::uint16_t map = static_cast<std::uint16_t>((receive ? od::kRpdoMapping : od::kTpdoMapping) + n);
-      const std::uint32_t cob = (receive ? rpdo_cob_id(n, node) : tpdo_cob_id(n, node)) | kPdoInvalidBit;
+      const std::uint32_t cob =
+          (receive ? rpdo_cob_id(n, node) : (tpdo_cob_id(n, node) | kTpdoNoRtrBit)) | kPdoInvalidBit;
       dictionary_.push_back({comm, 1, 4, true, false, cob, cob});
       dictionary_.push_back({comm, 2, 1, true, false, 0xFF, 0xFF});
       dictionary_.push_back({map, 0, 1, true, false, 0, 0});
@@ -221,8 +222,9 @@ void SimulatedDrive::handle(const CanFrame& frame, std::int64_t now_ns)
     on_sync(now_ns);
     return;
   }
+  // The CAN-ID is bits 0..10; bit 30 is reserved in an RPDO's COB-ID, whichever value it holds.
   const std::uint32_t rpdo_cob = object(od::kRpdoCommunication, 1);
-  if ((rpdo_cob & kPdoInvalidBit) == 0 && frame.id == rpdo_cob && !frame.remote && !frame.extended) {
+  if ((rpdo_cob & kPdoInvalidBit) == 0 && frame.id == (rpdo_cob & 0x7FFu) && !frame.remote && !frame.extended) {
     rpdo_frame_ = frame;
     rpdo_pending_ = true;  // synchronous RPDO: takes effect at the next SYNC
   }
@@ -302,6 +304,10 @@ std::uint32_t SimulatedDrive::sdo_write(std::uint16_t index, std::uint8_t subind
   }
   if (size != 0 && size != entry->size) {
     return sdo_abort::kLengthMismatch;
+  }
+  const bool is_tpdo_cob_id = index >= od::kTpdoCommunication && index < od::kTpdoCommunication + 2 && subindex == 1;
+  if (is_tpdo_cob_id && (value & kTpdoNoRtrBit) == 0) {
+    return sdo_abort::kValueRange;  // RTR allowed, but this drive answers no remote frames
   }
   const bool is_mapping = (index >= od::kRpdoMapping && index < od::kRpdoMapping + 2) ||
                           (index >= od::kTpdoMapping && index < od::kTpdoMapping + 2);

@@ -7,8 +7,9 @@
 //   qdd = wn^2 (q_target - q) + 2 zeta wn (qd_ff - qd)
 // integrated on a fixed time grid, with position limits (target clamped, statusword bit 11),
 // a velocity limit, encoder quantisation (position actual is whole increments), a following
-// error check (EMCY 0x8611) and heartbeat production (0x1017). Fault injection: a drive fault
-// with any EMCY code, heartbeat loss.
+// error check (EMCY 0x8611) and heartbeat production (0x1017). It answers no remote frames, so
+// it refuses a TPDO COB-ID that allows RTR (bit 30 clear) with abort 0x06090030, as drives
+// without RTR support do. Fault injection: a drive fault with any EMCY code, heartbeat loss.
 
 #include "hal/can/can_port.hpp"
 #include "hal/canopen/cia402_state.hpp"

@@ -259,15 +259,15 @@ TEST(SetupSequence, MapsPdosInTheCia301OrderOnCanFd)
                       {download, 0x1600, 0, 1, 3},
                       {download, 0x1400, 1, 4, 0x203},              // RPDO1 on at 0x200 + node
                       {download, 0x1401, 1, 4, 0x80000303},         // RPDO2 off
-                      {download, 0x1800, 1, 4, 0x80000183},         // TPDO1 off while it is mapped
+                      {download, 0x1800, 1, 4, 0xC0000183},         // TPDO1 off while it is mapped, no RTR (bit 30)
                       {download, 0x1800, 2, 1, 1},
                       {download, 0x1A00, 0, 1, 0},
                       {download, 0x1A00, 1, 4, 0x60410010},         // statusword, 16 bit
                       {download, 0x1A00, 2, 4, 0x60640020},         // position actual value, 32 bit
                       {download, 0x1A00, 3, 4, 0x606C0020},         // velocity actual value, 32 bit
                       {download, 0x1A00, 0, 1, 3},
-                      {download, 0x1800, 1, 4, 0x183},              // TPDO1 on at 0x180 + node
-                      {download, 0x1801, 1, 4, 0x80000283},         // TPDO2 off
+                      {download, 0x1800, 1, 4, 0x40000183},         // TPDO1 on at 0x180 + node
+                      {download, 0x1801, 1, 4, 0xC0000283},         // TPDO2 off
                   });
 }
 
@@ -294,19 +294,19 @@ TEST(SetupSequence, MapsVelocityIntoASecondTpdoOnClassicCan)
                       {download, 0x1600, 0, 1, 2},
                       {download, 0x1400, 1, 4, 0x201},
                       {download, 0x1401, 1, 4, 0x80000301},
-                      {download, 0x1800, 1, 4, 0x80000181},
+                      {download, 0x1800, 1, 4, 0xC0000181},
                       {download, 0x1800, 2, 1, 1},
                       {download, 0x1A00, 0, 1, 0},
                       {download, 0x1A00, 1, 4, 0x60410010},
                       {download, 0x1A00, 2, 4, 0x60640020},
                       {download, 0x1A00, 0, 1, 2},
-                      {download, 0x1800, 1, 4, 0x181},
-                      {download, 0x1801, 1, 4, 0x80000281},         // TPDO2 (0x280 + node): velocity actual
+                      {download, 0x1800, 1, 4, 0x40000181},
+                      {download, 0x1801, 1, 4, 0xC0000281},         // TPDO2 (0x280 + node): velocity actual
                       {download, 0x1801, 2, 1, 1},
                       {download, 0x1A01, 0, 1, 0},
                       {download, 0x1A01, 1, 4, 0x606C0020},
                       {download, 0x1A01, 0, 1, 1},
-                      {download, 0x1801, 1, 4, 0x281},
+                      {download, 0x1801, 1, 4, 0x40000281},
                   });
 }
 

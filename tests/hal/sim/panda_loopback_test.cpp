@@ -180,7 +180,8 @@ TEST_F(PandaLoopback, BringsSevenDrivesFromPowerOnToOperationEnabled)
     EXPECT_EQ(drive.object(canopen::od::kInterpolationTimePeriod, 1), 1u);
     EXPECT_EQ(drive.object(canopen::od::kInterpolationTimePeriod, 2), 0xFDu);  // 10^-3 s
     EXPECT_EQ(drive.object(canopen::od::kProducerHeartbeatTime, 0), 10u);
-    EXPECT_EQ(drive.object(canopen::od::kTpdoCommunication, 1), canopen::tpdo_cob_id(0, static_cast<std::uint8_t>(i + 1)));
+    EXPECT_EQ(drive.object(canopen::od::kTpdoCommunication, 1),
+              canopen::kTpdoNoRtrBit | canopen::tpdo_cob_id(0, static_cast<std::uint8_t>(i + 1)));
     EXPECT_EQ(rig_.joints.health(i).fault, JointFault::none);
   }
   rig_.tick();

@@ -113,6 +113,29 @@ TEST_F(DriveOnBus, RefusesAMappingLongerThanAClassicFrame)
   EXPECT_EQ(sdo(encode_sdo_download(5, od::kTpdoMapping, 0, 1, 1)).abort_code, sdo_abort::kCannotMap);
 }
 
+// The drive answers no remote frames: a TPDO COB-ID must say so in bit 30 (CiA 301 1800h sub 1,
+// 1 = no RTR allowed). In an RPDO's COB-ID bit 30 is reserved: either value is taken, and the
+// RPDO is still received on its 11-bit CAN-ID.
+TEST_F(DriveOnBus, RefusesATpdoThatAllowsRtrAndIgnoresBit30OfAnRpdo)
+{
+  run_to(now_);
+  EXPECT_EQ(sdo(encode_sdo_download(5, od::kTpdoCommunication, 1, 0x80000185, 4)).abort_code, sdo_abort::kValueRange);
+  EXPECT_EQ(sdo(encode_sdo_download(5, od::kTpdoCommunication, 1, 0xC0000185, 4)).kind, SdoKind::download);
+  ASSERT_EQ(sdo(encode_sdo_download(5, od::kRpdoMapping, 1, od::mapping_entry(od::kControlword, 0, 16), 4)).kind,
+            SdoKind::download);
+  ASSERT_EQ(sdo(encode_sdo_download(5, od::kRpdoMapping, 0, 1, 1)).kind, SdoKind::download);
+  ASSERT_EQ(sdo(encode_sdo_download(5, od::kRpdoCommunication, 2, 1, 1)).kind, SdoKind::download);
+  ASSERT_EQ(sdo(encode_sdo_download(5, od::kRpdoCommunication, 1, 0x40000205, 4)).kind, SdoKind::download);
+  exchange(encode_nmt(NmtCommand::start, 5));
+  CanFrame rpdo;
+  rpdo.id = 0x205;
+  rpdo.length = 2;
+  rpdo.data[0] = 0x06;  // Shutdown
+  exchange(rpdo);
+  exchange(encode_sync());
+  EXPECT_EQ(drive_.power_state(), PowerState::ready_to_switch_on);
+}
+
 TEST_F(DriveOnBus, ResetNodeRestoresDefaultsAndBootsAgain)
 {
   run_to(now_);
