@@ -622,4 +622,43 @@ TEST(SqpSolver, CountsTheBfgsPairsItSkipsAtTheQpsToleranceAndConverges)
   EXPECT_LT(solver.report().skipped_model_updates, solver.report().iterations);
 }
 
+// min 50 x^2 from x = 1: the first BFGS step (identity model, d = -100) lands at x = -99, so the
+// strong-Wolfe search must zoom into [0, 1]; with c2 = 0.1 its bracket flips sides three times
+// (slopes +5625, -2187, +1718 at alpha = 1/64, 1/128, 3/256) before alpha = 5/512 (x = 0.0234)
+// meets |f'(x)| <= 0.1 |f'(1)|. A zoom that kept the wrong half would bisect towards the rejected
+// end for all 40 trials and fall back to x = -0.5625 (|f'| = 56), violating the condition.
+struct SteepParabola {
+  static constexpr int num_variables = 1, num_equality = 0, num_inequality = 0;
+  void bounds(Vector<1>& l, Vector<1>& u) const
+  {
+    l.setConstant(-std::numeric_limits<double>::infinity());
+    u.setConstant(std::numeric_limits<double>::infinity());
+  }
+  bool evaluate_functions(const Vector<1>& x, double& f, Vector<0>&, Vector<0>&)
+  {
+    f = 50.0 * x(0) * x(0);
+    return true;
+  }
+  bool evaluate_gradients(const Vector<1>& x, Vector<1>& grad, Matrix<0, 1>&, Matrix<0, 1>&)
+  {
+    grad(0) = 100.0 * x(0);
+    return true;
+  }
+};
+
+TEST(SqpSolver, TheWolfeZoomKeepsTheHalfThatBracketsAStrongWolfePoint)
+{
+  SteepParabola problem;
+  SqpSettings settings;
+  settings.wolfe_curvature = 0.1;
+  SqpSolver<SteepParabola> solver{settings};
+  solver.start(problem, Vector<1>::Constant(1.0));
+  ASSERT_EQ(solver.step(problem, 1), SolveStatus::running);
+  // Strong Wolfe curvature condition along d = -100: |f'(x1)| <= 0.1 |f'(x0)| = 10.
+  EXPECT_LE(std::abs(100.0 * solver.x()(0)), 0.1 * 100.0);
+  EXPECT_NEAR(solver.x()(0), 0.0234375, 1e-12);
+  // The start, the full step, five halvings down to alpha = 1/64 and four trials inside the bracket.
+  EXPECT_EQ(solver.report().function_evaluations, 11);
+}
+
 }  // namespace
