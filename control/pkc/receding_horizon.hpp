@@ -9,12 +9,15 @@
 
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 namespace pkc {
 
 struct RecedingHorizonStats {
   int cycles = 0;
-  int failed_solves = 0;  // cycles whose plan was not replaced (the previous one kept running)
+  // Solves whose plan was not taken: the previous one kept running, or, for the first horizon,
+  // none (u = 0, RMRC) until a later solve succeeds.
+  int failed_solves = 0;
 };
 
 // solve_hook(cycle, solve) must call solve() (it returns the PlannerStatus) — e.g. to time it;
@@ -27,9 +30,16 @@ RecedingHorizonStats run_receding_horizon(Controller& controller, Motion& motion
   using Vec = typename Controller::Vec;
   const auto ns = [](double t) { return static_cast<std::int64_t>(std::llround(t * 1e9)); };
   RecedingHorizonStats stats;
-  // The first horizon is planned before the motion starts.
-  solve_hook(0, [&] { return controller.solve(trajectory, 0.0, motion.q(), motion.qd(), Vec::Zero().eval()); });
-  auto plan = controller.plan();
+  // The first horizon is planned before the motion starts. Its status counts like any other: a
+  // failed first solve leaves the controller's plan as it was, which for a controller reused from
+  // another motion is that motion's last plan, so the motion starts on an empty plan instead.
+  const auto first = solve_hook(0, [&] { return controller.solve(trajectory, 0.0, motion.q(), motion.qd(), Vec::Zero().eval()); });
+  std::decay_t<decltype(controller.plan())> plan{};
+  if (first == decltype(first)::done) {
+    plan = controller.plan();
+  } else {
+    ++stats.failed_solves;
+  }
   const int total_steps = static_cast<int>(std::llround(duration / h_rt));
   for (int step = 0; step < total_steps; step += steps_per_cycle) {
     const double t_next = (step + steps_per_cycle) * h_rt;

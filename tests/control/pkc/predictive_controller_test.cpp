@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -117,6 +118,65 @@ TEST(PredictiveControllerB3, InNullspaceCoordinatesExecutesTheSameMotion)
   EXPECT_LT(max_joint_deviation(nullspace, joint_space), 1e-2);  // measured 1.7e-3 rad
   EXPECT_LT(nullspace.max_task_error, 2e-3);
   EXPECT_LE(nullspace.max_speed_ratio, 1.0 + 1e-3);
+}
+
+// The receding-horizon protocol with a scripted controller: its first solves fail, and the plan
+// it holds is one of an earlier run (u = 5 from t = 0), as a controller object reused for a
+// second motion has.
+struct ScriptedController {
+  using Vec = Eigen::Matrix<double, 1, 1>;
+  struct Trajectory {
+    [[nodiscard]] int at(double) const { return 0; }
+  };
+  NullspacePlan<1, 2> held{};
+  int failing_solves = 0;
+  PlannerStatus solve(const Trajectory&, double t0, const Vec&, const Vec&, const Vec&)
+  {
+    if (failing_solves > 0) {
+      --failing_solves;
+      return PlannerStatus::failed;
+    }
+    held.start_ns = std::llround(t0 * 1e9);
+    held.u = {Vec::Constant(1.0), Vec::Constant(1.0)};
+    return PlannerStatus::done;
+  }
+  [[nodiscard]] const NullspacePlan<1, 2>& plan() const { return held; }
+};
+
+struct RecordingMotion {
+  using Vec = ScriptedController::Vec;
+  double u_applied = 0.0;
+  [[nodiscard]] Vec q() const { return Vec::Zero(); }
+  [[nodiscard]] Vec qd() const { return Vec::Zero(); }
+  bool step(int, const Vec& u)
+  {
+    u_applied = u(0);
+    return true;
+  }
+};
+
+// A failed first horizon is a failed solve like any other, and until a plan is solved the motion
+// runs RMRC (u = 0), not a plan the controller kept from another motion.
+TEST(RecedingHorizon, AFailedFirstHorizonIsCountedAndRunsNoStalePlan)
+{
+  ScriptedController controller;
+  controller.held.node_count = 2;
+  controller.held.u = {ScriptedController::Vec::Constant(5.0), ScriptedController::Vec::Constant(5.0)};
+  controller.failing_solves = 1;
+  RecordingMotion motion;
+  std::vector<double> applied;
+  const auto stats = run_receding_horizon(
+      controller, motion, ScriptedController::Trajectory{}, 0.3, 0.01, 10, [](int, auto&& solve) { return solve(); },
+      [&](const RecordingMotion& m) { applied.push_back(m.u_applied); });
+  EXPECT_EQ(stats.cycles, 3);
+  EXPECT_EQ(stats.failed_solves, 1);
+  ASSERT_EQ(applied.size(), 30u);
+  for (std::size_t i = 0; i < 10; ++i) {
+    EXPECT_EQ(applied[i], 0.0) << "servo step " << i;
+  }
+  for (std::size_t i = 10; i < 30; ++i) {
+    EXPECT_EQ(applied[i], 1.0) << "servo step " << i;
+  }
 }
 
 // A horizon that fails before its solve (no nullspace basis at a non-finite start) reports no
