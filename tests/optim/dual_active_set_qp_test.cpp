@@ -407,6 +407,62 @@ TEST(DualActiveSetQp, ElasticModeRelaxesOnlyAsMuchAsNeeded)
   EXPECT_LT(solver.mu()(0), 0.0);
 }
 
+// Two lower sides violated at d = 0, so both have a relaxation column: d1 >= 2 (1 - delta) with
+// d1 <= 1 forces delta = 1/2; d2 >= 1 - delta then holds with room at the objective's d2 = 1.2
+// (slack 1.2 - 1/2 = 0.7). A slack that subtracted the relaxation instead of adding it would read
+// 1.2 - 1 - 1/2 < 0 there, add that side and pull d2 off its minimum.
+TEST(DualActiveSetQp, ElasticModeCountsTheRelaxationInTheSlackOfAnInactiveLowerSide)
+{
+  const Matrix<2, 2> H = Matrix<2, 2>::Identity();
+  const Vector<2> g(0.0, -1.2);
+  const Matrix<0, 2> Ae;
+  const Vector<0> ce;
+  const Matrix<2, 2> Ai = Matrix<2, 2>::Identity();
+  const Vector<2> ci = Vector<2>::Constant(-inf);  // no upper sides
+  const Vector<2> cl(-2.0, -1.0);
+  const Vector<2> lower = Vector<2>::Constant(-inf);
+  const Vector<2> upper(1.0, inf);
+  DualActiveSetQp<2, 0, 2> solver;
+  InverseFactor<decltype(solver)> solver_factor;
+  ASSERT_TRUE(solver_factor.set(solver, H));
+  QpOptions elastic;
+  elastic.elastic = true;
+  ASSERT_EQ(solver.solve({g, Ae, ce, Ai, ci, lower, upper, &cl}, elastic), QpStatus::solved);
+  EXPECT_NEAR(solver.delta(), 0.5, 1e-12);
+  EXPECT_NEAR(solver.d()(0), 1.0, 1e-12);
+  EXPECT_NEAR(solver.d()(1), 1.2, 1e-12);
+  EXPECT_EQ(solver.mu()(1), 0.0);
+}
+
+// The same with upper sides, -d1 + 2 <= 0 and -d2 + 1 <= 0, in one-sided form and as rows whose
+// lower sides are absent.
+TEST(DualActiveSetQp, ElasticModeCountsTheRelaxationInTheSlackOfAnInactiveUpperSide)
+{
+  const Matrix<2, 2> H = Matrix<2, 2>::Identity();
+  const Vector<2> g(0.0, -1.2);
+  const Matrix<0, 2> Ae;
+  const Vector<0> ce;
+  const Matrix<2, 2> Ai = -Matrix<2, 2>::Identity();
+  const Vector<2> ci(2.0, 1.0);
+  const Vector<2> cl = Vector<2>::Constant(inf);  // no lower sides
+  const Vector<2> lower = Vector<2>::Constant(-inf);
+  const Vector<2> upper(1.0, inf);
+  DualActiveSetQp<2, 0, 2> solver;
+  InverseFactor<decltype(solver)> solver_factor;
+  ASSERT_TRUE(solver_factor.set(solver, H));
+  QpOptions elastic;
+  elastic.elastic = true;
+  const QpProblem<2, 0, 2> one_sided{g, Ae, ce, Ai, ci, lower, upper};
+  const QpProblem<2, 0, 2> two_sided{g, Ae, ce, Ai, ci, lower, upper, &cl};
+  for (const auto* qp : {&one_sided, &two_sided}) {
+    ASSERT_EQ(solver.solve(*qp, elastic), QpStatus::solved);
+    EXPECT_NEAR(solver.delta(), 0.5, 1e-12);
+    EXPECT_NEAR(solver.d()(0), 1.0, 1e-12);
+    EXPECT_NEAR(solver.d()(1), 1.2, 1e-12);
+    EXPECT_EQ(solver.mu()(1), 0.0);
+  }
+}
+
 TEST(DualActiveSetQp, EqualityMultiplierHasTheCallersSign)
 {
   // min 1/2 |d|^2 + d1 s.t. d1 - 1 = 0: stationarity d1 + 1 + lambda = 0 gives lambda = -2.
