@@ -279,6 +279,15 @@ TEST(PredictiveController, TheShiftedGuessSkipsTheNodesOfACycleWithoutASolution)
     EXPECT_EQ(Vec7(controller->initial_guess().segment<7>((k - 1) * 7)), solved.u[static_cast<std::size_t>(old_node)])
         << "node " << k;
   }
+  // Horizon starts in floating point: 3.3 - 3.0 is 2.9999999999999982 periods, which is three
+  // nodes (rounded, not truncated to two).
+  controller->begin(line, 3.3, q0, Vec7::Zero(), solved.u[3]);
+  ASSERT_EQ(controller->guess_used(), InitialGuess::shifted_previous);
+  for (int k = 1; k < 15; ++k) {
+    const int old_node = std::min(k + 3, 14);
+    EXPECT_EQ(Vec7(controller->initial_guess().segment<7>((k - 1) * 7)), solved.u[static_cast<std::size_t>(old_node)])
+        << "node " << k;
+  }
   controller->begin(line, 3.0 + 1.4, q0, Vec7::Zero(), solved.u[14]);  // 14 nodes on: nothing left to shift
   EXPECT_EQ(controller->guess_used(), InitialGuess::asc);
 }
