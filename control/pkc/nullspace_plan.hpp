@@ -65,7 +65,8 @@ Eigen::Matrix<double, N, 1> interpolate(const NullspacePlan<N, K>& plan, std::in
     return plan.u[0];
   }
   const std::int64_t offset = t_ns - plan.start_ns;
-  const std::int64_t k = offset / plan.node_spacing_ns;
+  // A plan without spacing covers only its start: past it, the last node holds (and no division by 0).
+  const std::int64_t k = plan.node_spacing_ns > 0 ? offset / plan.node_spacing_ns : plan.node_count;
   if (k >= plan.node_count - 1) {
     return plan.u[static_cast<std::size_t>(plan.node_count - 1)];
   }

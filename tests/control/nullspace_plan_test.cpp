@@ -80,5 +80,17 @@ TEST(NullspacePlanInterpolation, HoldsTheEndValuesOutsideTheCoveredInterval)
   EXPECT_FALSE(p.covers(p.end_ns() + 1));
 }
 
+// A plan whose nodes are not spaced (a corrupt or unset h_PKC) must not divide by zero: it
+// covers its start alone, so it holds u_0 up to the start and the last node after it.
+TEST(NullspacePlanInterpolation, APlanWithoutNodeSpacingHoldsItsEndValues)
+{
+  for (const std::int64_t spacing : {std::int64_t{0}, std::int64_t{-100'000'000}}) {
+    Plan p = linear_plan();
+    p.node_spacing_ns = spacing;
+    EXPECT_EQ(interpolate(p, p.start_ns), p.u[0]);
+    EXPECT_EQ(interpolate(p, p.start_ns + 1), p.u[3]);
+  }
+}
+
 }  // namespace
 }  // namespace pkc
