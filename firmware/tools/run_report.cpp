@@ -70,12 +70,14 @@ std::string machine_name()
 
 std::vector<HistogramBin> octave_histogram(const firmware::ExecutionStats& stats)
 {
-  // Octave i holds [2^(i-1), 2^i - 1] ns (octave 0: exactly 0 ns); the top bucket counts in the
-  // octave of its lower edge.
-  std::array<std::uint64_t, 65> octaves{};
+  // Octave i holds [2^(i-1), 2^i - 1] ns (octave 0: exactly 0 ns); the last one, which holds the
+  // histogram's open-ended top bucket, reaches to the largest duration.
+  using Stats = firmware::ExecutionStats;
+  constexpr std::size_t kOctaves = static_cast<std::size_t>(std::bit_width(Stats::lower_edge(Stats::kBuckets - 1))) + 1;
+  std::array<std::uint64_t, kOctaves> octaves{};
   const auto& h = stats.histogram();
-  for (int b = 0; b < firmware::ExecutionStats::kBuckets; ++b) {
-    octaves[static_cast<std::size_t>(std::bit_width(firmware::ExecutionStats::lower_edge(b)))] +=
+  for (int b = 0; b < Stats::kBuckets; ++b) {
+    octaves[static_cast<std::size_t>(std::bit_width(Stats::lower_edge(b)))] +=
         h[static_cast<std::size_t>(b)];
   }
   std::size_t first = 0;
@@ -89,7 +91,8 @@ std::vector<HistogramBin> octave_histogram(const firmware::ExecutionStats& stats
   std::vector<HistogramBin> bins;
   for (std::size_t i = first; i < last; ++i) {
     const std::int64_t lower = i == 0 ? 0 : std::int64_t{1} << (i - 1);
-    const std::int64_t upper = i == 0 ? 0 : (i >= 63 ? std::numeric_limits<std::int64_t>::max() : (std::int64_t{1} << i) - 1);
+    const std::int64_t upper =
+        i == 0 ? 0 : (i + 1 == kOctaves ? std::numeric_limits<std::int64_t>::max() : (std::int64_t{1} << i) - 1);
     bins.push_back(HistogramBin{lower, upper, octaves[i]});
   }
   return bins;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <limits>
 #include <sstream>
 
 namespace pkc::tools {
@@ -45,6 +46,19 @@ TEST(RunReport, OctaveHistogramCountsEverySampleInTheOctaveThatHoldsIt)
   EXPECT_EQ(bins.back().lower_ns, 524'288);  // 1 ms lies in [2^19, 2^20 - 1]
   EXPECT_EQ(bins.back().count, 1U);
   EXPECT_EQ(bins.size(), 11U);  // octaves 10 .. 20, the empty ones between included
+}
+
+// The histogram's top bucket is open-ended (every duration from 2^40 - 2^35 ns on), so the octave
+// that holds it reaches to the largest duration instead of ending at 2^40 - 1.
+TEST(RunReport, TheLastOctaveHoldsEveryDurationBeyondTheHistogramsRange)
+{
+  firmware::ExecutionStats stats;
+  stats.record(std::int64_t{1} << 50);
+  const std::vector<HistogramBin> bins = octave_histogram(stats);
+  ASSERT_EQ(bins.size(), 1U);
+  EXPECT_LE(bins.back().lower_ns, std::int64_t{1} << 50);
+  EXPECT_EQ(bins.back().upper_ns, std::numeric_limits<std::int64_t>::max());
+  EXPECT_EQ(bins.back().count, 1U);
 }
 
 TEST(RunReport, JsonHoldsTheFiguresEachTasksStatisticsAndTheMachine)
