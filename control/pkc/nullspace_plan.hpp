@@ -64,11 +64,14 @@ Eigen::Matrix<double, N, 1> interpolate(const NullspacePlan<N, K>& plan, std::in
   if (t_ns <= plan.start_ns) {
     return plan.u[0];
   }
+  const auto last = static_cast<std::size_t>(plan.node_count - 1);
+  if (plan.node_spacing_ns <= 0) {
+    return plan.u[last];  // a plan without spacing covers only its start (and must not divide by 0)
+  }
   const std::int64_t offset = t_ns - plan.start_ns;
-  // A plan without spacing covers only its start: past it, the last node holds (and no division by 0).
-  const std::int64_t k = plan.node_spacing_ns > 0 ? offset / plan.node_spacing_ns : plan.node_count;
+  const std::int64_t k = offset / plan.node_spacing_ns;
   if (k >= plan.node_count - 1) {
-    return plan.u[static_cast<std::size_t>(plan.node_count - 1)];
+    return plan.u[last];
   }
   const double s = static_cast<double>(offset - k * plan.node_spacing_ns) / static_cast<double>(plan.node_spacing_ns);
   const auto i = static_cast<std::size_t>(k);
